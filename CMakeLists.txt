@@ -1,0 +1,90 @@
+cmake_minimum_required(VERSION 3.16)
+project(tactile_grasp_controller LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+find_package(catkin REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(orocos_kdl REQUIRED)
+# kdl_parser's CMake config drags in urdf, pluginlib and ament; the library and its header are
+# all the core needs.
+find_library(KDL_PARSER_LIBRARY kdl_parser REQUIRED)
+find_path(KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
+
+# The ros_control stack is optional: Debian does not package it. Without it, everything but
+# the plugin builds and the test summary says that the plugin tests were skipped.
+set(TGC_ROS_CONTROL_PACKAGES controller_interface hardware_interface joint_trajectory_controller
+    realtime_tools control_msgs)
+set(TGC_HAVE_ROS_CONTROL TRUE)
+foreach(pkg ${TGC_ROS_CONTROL_PACKAGES})
+  find_package(${pkg} QUIET)
+  if(NOT ${pkg}_FOUND)
+    set(TGC_HAVE_ROS_CONTROL FALSE)
+    list(APPEND TGC_MISSING_ROS_CONTROL ${pkg})
+  endif()
+endforeach()
+if(TGC_HAVE_ROS_CONTROL)
+  message(STATUS "ros_control found: the TactileGraspController plugin will be built")
+  file(WRITE ${CMAKE_BINARY_DIR}/ros_control_status.txt "found\n")
+else()
+  string(REPLACE ";" ", " _missing "${TGC_MISSING_ROS_CONTROL}")
+  message(STATUS "ros_control not found (${_missing}): skipping the plugin and its tests")
+  file(WRITE ${CMAKE_BINARY_DIR}/ros_control_status.txt "missing: ${_missing}\n")
+endif()
+
+catkin_package(
+  INCLUDE_DIRS tactile_grasp_controller/include
+  LIBRARIES tactile_grasp_core
+)
+
+# ---- Core: middleware-agnostic, no ROS headers -------------------------------------------
+add_library(tactile_grasp_core
+  tactile_grasp_controller/src/core/async_force_closure.cpp
+  tactile_grasp_controller/src/core/contact_detector.cpp
+  tactile_grasp_controller/src/core/force_closure.cpp
+  tactile_grasp_controller/src/core/grasp_controller.cpp
+  tactile_grasp_controller/src/core/grasp_force_law.cpp
+  tactile_grasp_controller/src/core/parameters.cpp
+  tactile_grasp_controller/src/core/phase.cpp
+  tactile_grasp_controller/src/core/sensor_kinematics.cpp
+  tactile_grasp_controller/src/core/spring_gripper_plant.cpp
+)
+target_include_directories(tactile_grasp_core PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/tactile_grasp_controller/include
+  ${orocos_kdl_INCLUDE_DIRS} ${KDL_PARSER_INCLUDE_DIR})
+target_link_libraries(tactile_grasp_core PUBLIC
+  Eigen3::Eigen ${orocos_kdl_LIBRARIES} ${KDL_PARSER_LIBRARY} PkgConfig::URDFDOM
+  PkgConfig::CLP yaml-cpp pthread)
+set_target_properties(tactile_grasp_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The scripted demo of `make demo` until the simulation lands.
+add_executable(tactile_grasp_scripted_demo tactile_grasp_controller/src/scenario/scripted_demo.cpp)
+target_link_libraries(tactile_grasp_scripted_demo tactile_grasp_core)
+
+# ---- Benchmarks ---------------------------------------------------------------------------
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(core_benchmark benchmark/core_benchmark.cpp)
+  target_link_libraries(core_benchmark tactile_grasp_core benchmark::benchmark)
+  target_compile_definitions(core_benchmark PRIVATE TGC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+endif()
+
+# ---- Tests --------------------------------------------------------------------------------
+if(CATKIN_ENABLE_TESTING)
+  set(TGC_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
+  foreach(name contact_detector parameters sensor_kinematics force_closure grasp_force_law
+               grasp_controller allocation)
+    catkin_add_gtest(test_${name} test/core/test_${name}.cpp test/core/test_support.cpp)
+    target_link_libraries(test_${name} tactile_grasp_core)
+    target_compile_definitions(test_${name} PRIVATE TGC_SOURCE_DIR="${TGC_TEST_DATA}")
+  endforeach()
+endif()

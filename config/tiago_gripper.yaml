@@ -1,0 +1,47 @@
+# Grasp parameters for TIAGo's parallel-jaw gripper with load-cell fingertips (the paper's
+# platform). Units are SI: N, m, s. Load it with parametersFromYamlFile(); every key is a field
+# of GraspParameters (tactile_grasp_controller/core/parameters.h), unknown keys are errors.
+
+base_link: gripper_link                 # frame every vector is expressed in
+joints: [gripper_left_finger_joint, gripper_right_finger_joint]
+sensors:
+  - name: left                          # name in the tactile message
+    frame: gripper_left_fingertip_sensor_link
+    normal_axis: [0, -1, 0]             # unit vector in the sensor frame, into the object
+    goal_force: 1.0                     # N, target normal force in phase III
+    max_force: 8.0                      # N, never exceeded: goals clamp, forces above back off
+  - name: right
+    frame: gripper_right_fingertip_sensor_link
+    normal_axis: [0, 1, 0]
+    goal_force: 1.0
+    max_force: 8.0
+
+# Force control, eqs. (3)-(4); adjustable at run time.
+kp: 1.9                  # 1, proportional gain (paper)
+ki: 3.2                  # 1/s, integral gain (paper; experiment 3 also uses 3.1 and 6.2)
+stiffness: 1000.0        # N/m, object stiffness k: styrofoam 800, tape roll 1000, glass 2500
+noise_threshold: 0.21    # N, f_theta: contact above it (paper, from Table I's maxima)
+mode: finish             # finish: succeed once settled on the goals; hold: hold until told
+
+# Contact detection.
+release_threshold: 0.1   # N, contact released below it (hysteresis, < noise_threshold)
+contact_samples: 1       # consecutive new samples above f_theta for contact (paper: 1)
+release_samples: 3       # consecutive new samples below release_threshold for release
+sensor_timeout: 0.1      # s, no new sample for this long: the sensor is stale
+
+# Phase III.
+goal_tolerance: 0.05     # N, |f - f_goal| within it counts as reached
+settle_time: 0.5         # s, within tolerance this long: FINISH succeeds
+jacobian_damping: 0.001  # m, damped least squares lambda
+
+# Safety envelope.
+max_delta_q: 5.0e-5      # m per cycle (50 mm/s at 1 kHz), largest command step in phase III
+backoff_speed: 0.01      # m/s, retreat speed while a force exceeds max_force
+
+# Force closure. The fingers oppose each other, so two contacts are force-closure; the
+# geometric test confirms it from the URDF (all_sensors would be the cheap equivalent).
+closure_predicate: geometric
+contact_model: soft_finger
+friction_coefficient: 0.3    # 1, conservative Coulomb mu
+torsion_coefficient: 0.005   # m, mu_tau
+friction_cone_edges: 8       # sides of the pyramid inscribed in each cone

@@ -1,0 +1,33 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>tactile_grasp_controller</name>
+  <version>0.1.0</version>
+  <description>
+    A JointTrajectoryController that feels: grasping under pose uncertainty with fingertip
+    force sensors (Lach et al., "Robust Grasping under Uncertainty Employing Tactile Sensors").
+    A middleware-agnostic C++ core, a ros_control plugin, and Python tooling.
+  </description>
+  <maintainer email="maintainers@users.noreply.github.com">tactile_grasp_controller maintainers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+
+  <depend>eigen</depend>
+  <depend>orocos_kdl</depend>
+  <depend>kdl_parser</depend>
+  <depend>urdfdom</depend>
+  <depend>yaml-cpp</depend>
+  <depend>coinor-libclp-dev</depend>
+  <depend>roscpp</depend>
+  <depend>rospy</depend>
+  <!-- The plugin; Debian does not package these, the build skips the plugin without them. -->
+  <depend>controller_interface</depend>
+  <depend>hardware_interface</depend>
+  <depend>joint_trajectory_controller</depend>
+  <depend>realtime_tools</depend>
+  <depend>control_msgs</depend>
+
+  <test_depend>gtest</test_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>benchmark</test_depend>
+</package>

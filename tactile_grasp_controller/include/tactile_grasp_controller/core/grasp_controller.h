@@ -1,0 +1,161 @@
+// The grasp controller's decisions, independent of any middleware: contact detection, the
+// per-joint phase machine, force closure, the PI force law and the safety envelope. A
+// ros_control plugin, a simulator or a test calls update() once per control cycle.
+//
+// Phases, per joint (the paper, Fig. 2):
+//   I   follow the trajectory command.
+//   II  a sensor on one of the joint's chains is in contact: hold the measured position of the
+//       moment the contact was detected.
+//   III the contact set was found force-closure: q_cmd = q_III + J^+ u (eqs. 2-6), where q_III
+//       is the position held in phase II. Eq. (6) writes q(t); reading it as the held contact
+//       position keeps the law a position law, whose response is first order and free of
+//       overshoot for any stiffness ratio (integrating from the measured position instead makes
+//       the proportional term act 1000 times a second and overshoots).
+// Priority: a joint on several chains is in the highest phase of any of them.
+//
+// Lost contacts:
+//   - in II, the sensor's chain returns to I and resumes the trajectory, approaching it at most
+//     max_delta_q per cycle, so the finger closes again until it touches;
+//   - in III, force closure is broken: every phase-III chain drops to II holding its last
+//     command (never a larger force), and the chain that lost contact returns to I as above.
+//
+// Safety envelope: goals are clamped to [0, max_force]; a force above max_force moves the
+// chain back along -n at backoff_speed; URDF joint limits and max_delta_q bound the command in
+// II and III (and the integral stops growing while they clamp); a stale or NaN sensor freezes
+// its chain at its last command; a non-finite joint position freezes every joint.
+//
+// Real time: update() and every setter marked so allocate nothing, lock nothing and log
+// nothing. Force closure with the geometric predicate is solved by AsyncForceClosure.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "tactile_grasp_controller/core/async_force_closure.h"
+#include "tactile_grasp_controller/core/contact_detector.h"
+#include "tactile_grasp_controller/core/grasp_force_law.h"
+#include "tactile_grasp_controller/core/parameters.h"
+#include "tactile_grasp_controller/core/sensor_kinematics.h"
+
+namespace tactile_grasp_controller::core {
+
+enum class GraspOutcome : std::uint8_t {
+  kRunning = 0,
+  kSucceeded = 1,  // FINISH: every sensor settled on its goal
+};
+
+// Bits of GraspStatus::events, set for the one cycle in which the event happened.
+enum GraspEvent : std::uint32_t {
+  kEventContact = 1u << 0,        // a sensor detected contact
+  kEventContactLost = 1u << 1,    // a sensor released contact
+  kEventForceClosure = 1u << 2,   // chains entered phase III
+  kEventClosureBroken = 1u << 3,  // a phase-III contact was lost
+  kEventGoalReached = 1u << 4,    // FINISH succeeded
+  kEventSensorStale = 1u << 5,    // a sensor became stale
+  kEventOverload = 1u << 6,       // a force exceeded its max_force
+};
+
+struct SensorStatus {
+  Phase phase = Phase::kTrajectory;
+  bool contact = false;
+  bool stale = false;
+  bool overload = false;
+  double force = 0.0;  // N
+  double goal = 0.0;   // N, after clamping
+  double error = 0.0;  // N, goal - force
+};
+
+struct JointStatus {
+  Phase phase = Phase::kTrajectory;
+  bool frozen = false;       // held at its last command (stale sensor, bad input, finished)
+  double command = 0.0;      // rad or m
+  double delta = 0.0;        // rad or m, J^+ u of eq. (5), 0 outside phase III
+};
+
+struct GraspStatus {
+  std::vector<SensorStatus> sensors;
+  std::vector<JointStatus> joints;
+  ForceClosureResult closure;   // of the last evaluation
+  bool closure_pending = false; // an evaluation is in flight; the chains wait in II
+  GraspOutcome outcome = GraspOutcome::kRunning;
+  std::uint32_t events = 0;     // GraspEvent bits of this cycle
+  bool joint_state_invalid = false;
+};
+
+class GraspController {
+ public:
+  // Non-real-time. Validates the parameters (InvalidParameters) and builds the sensor chains
+  // from the URDF (KinematicsError). With the geometric predicate, starts the force-closure
+  // worker thread unless `start_worker` is false, in which case the owner must call
+  // forceClosure().processPending() (deterministic tests).
+  GraspController(const GraspParameters& parameters, const std::string& urdf_xml,
+                  bool start_worker = true);
+
+  // Real-time. Begins a grasp: every joint in phase I, detectors and integrals reset.
+  void start(double now, const Eigen::VectorXd& q_measured);
+
+  // Real-time. One control cycle. `q_trajectory` is what the trajectory controller would
+  // command now; samples are the latest of each sensor, in parameter order. Returns q_cmd.
+  const Eigen::VectorXd& update(double now, double dt, const Eigen::VectorXd& q_measured,
+                                const Eigen::VectorXd& q_trajectory,
+                                const std::vector<TactileSample>& samples);
+
+  // Real-time setters (values validated by the caller with validate()/validateGoalForce();
+  // goals are clamped to [0, max_force] regardless).
+  void setTuning(const ForceControlTuning& tuning);
+  void setGoalForce(std::size_t sensor, double goal);
+
+  const GraspStatus& status() const { return status_; }
+  const Eigen::VectorXd& command() const { return command_; }
+  const GraspParameters& parameters() const { return parameters_; }
+  const ForceControlTuning& tuning() const { return tuning_; }
+  const SensorKinematics& kinematics() const { return kinematics_; }
+  AsyncForceClosure& forceClosure() { return closure_; }
+
+ private:
+  void detectContacts(double now, const std::vector<TactileSample>& samples);
+  void requestForceClosure();
+  void collectForceClosure();
+  bool predicateHolds(std::uint64_t mask) const;
+  void enterForceControl(std::uint64_t mask);
+  void breakForceClosure();
+  void computeCommands(double dt, const Eigen::VectorXd& q_trajectory);
+  void applyEnvelope(double dt);
+  void updateOutcome(double dt);
+  void refreshJointPhases();
+
+  GraspParameters parameters_;
+  ForceControlTuning tuning_;
+  SensorKinematics kinematics_;
+  AsyncForceClosure closure_;
+  GraspForceLaw law_;
+  std::vector<ContactDetector> detectors_;
+  std::vector<std::vector<int>> joint_sensors_;  // sensors whose chain contains the joint
+  std::vector<std::uint64_t> subset_masks_;
+
+  // Per sensor.
+  std::uint64_t contact_mask_ = 0;
+  std::uint64_t force_control_mask_ = 0;
+  std::vector<std::uint8_t> active_sensor_, integrate_, clamped_chain_;
+  Eigen::VectorXd forces_, goals_;
+  Eigen::MatrixXd normals_;
+  std::array<Contact, AsyncForceClosure::kMaxContacts> contacts_{};
+
+  // Per joint.
+  std::vector<std::uint8_t> active_joint_, rejoining_;
+  Eigen::VectorXd hold_, command_, last_command_, q_measured_;
+
+  // Force closure bookkeeping.
+  bool closure_dirty_ = false;         // the contact set changed since the last request
+  std::uint64_t request_id_ = 0;
+  std::uint64_t request_mask_ = 0;
+  double settled_time_ = 0.0;
+  bool started_ = false;
+
+  GraspStatus status_;
+};
+
+}  // namespace tactile_grasp_controller::core

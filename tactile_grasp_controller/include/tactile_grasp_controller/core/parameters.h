@@ -1,0 +1,110 @@
+// Every parameter of the grasp controller, in one place, with the validation that guards it.
+// Units are SI: N, m, rad, s. Non-real-time: validation and loading allocate.
+#pragma once
+
+#include <Eigen/Core>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "tactile_grasp_controller/core/phase.h"
+
+namespace tactile_grasp_controller::core {
+
+// One fingertip force sensor.
+struct SensorParameters {
+  std::string name;   // as in the tactile message
+  std::string frame;  // URDF link whose origin is the contact point
+  // Unit vector, in the sensor frame, pointing from the sensor into the object: the direction
+  // in which a positive force pushes the object.
+  Eigen::Vector3d normal_axis{0.0, 0.0, 1.0};
+  double goal_force = 1.0;  // N, target normal force in phase III
+  double max_force = 10.0;  // N, hard limit: goals are clamped to it, forces above it back off
+};
+
+// The parameters that may change at run time (services, dynamic_reconfigure). Plain values
+// only, so that a copy of the same shape never allocates.
+struct ForceControlTuning {
+  double kp = 1.9;                 // 1, proportional gain of eq. (4)
+  double ki = 3.2;                 // 1/s, integral gain of eq. (4)
+  double stiffness = 1000.0;       // N/m, object stiffness k of eq. (3)
+  double noise_threshold = 0.21;   // N, f_theta: contact above it
+  ForceControlMode mode = ForceControlMode::kFinish;
+};
+
+struct GraspParameters {
+  // Kinematics.
+  std::string base_link;            // hand base frame; every vector is expressed in it
+  std::vector<std::string> joints;  // controlled joints, in the controller's order
+  std::vector<SensorParameters> sensors;
+
+  ForceControlTuning tuning;
+
+  // Contact detection.
+  double release_threshold = 0.1;  // N, contact is released below it (hysteresis, < f_theta)
+  int contact_samples = 1;         // consecutive new samples above f_theta to declare contact
+  int release_samples = 3;         // consecutive new samples below release_threshold to release
+  double sensor_timeout = 0.1;     // s, a sensor without a new sample for this long is stale
+
+  // Phase III.
+  double goal_tolerance = 0.05;    // N, |f - f_goal| within it counts as reached (FINISH)
+  double settle_time = 0.5;        // s, FINISH succeeds after this long within tolerance
+  double jacobian_damping = 1e-3;  // m, damped least squares lambda in J^T (J J^T + l^2 I)^-1
+
+  // Safety envelope.
+  double max_delta_q = 5e-5;       // rad or m per cycle, largest command change in II and III
+  double backoff_speed = 0.01;     // m/s, retreat along -n while a force exceeds max_force
+
+  // Force closure.
+  ClosurePredicate closure_predicate = ClosurePredicate::kGeometric;
+  std::vector<std::vector<std::string>> closure_subsets;  // sensor names, kSubsets only
+  ContactModel contact_model = ContactModel::kSoftFinger;
+  double friction_coefficient = 0.3;   // 1, conservative Coulomb mu
+  double torsion_coefficient = 0.005;  // m, mu_tau in |f_tau| <= mu_tau f_z
+  int friction_cone_edges = 8;         // sides of the inscribed pyramid approximating a cone
+};
+
+// One rejected field: its YAML/ROS name and why.
+struct ParameterError {
+  std::string field;
+  std::string message;  // "kp = -1 is out of range: must be > 0"
+};
+
+// Thrown by the checked entry points with every error of a parameter set in what().
+class InvalidParameters : public std::invalid_argument {
+ public:
+  explicit InvalidParameters(std::vector<ParameterError> errors);
+  const std::vector<ParameterError>& errors() const { return errors_; }
+
+ private:
+  std::vector<ParameterError> errors_;
+};
+
+// Limits shared by validation and the run-time setters (services clamp or reject with them).
+struct ParameterLimits {
+  static constexpr double kMaxGain = 1000.0;
+  static constexpr double kMinStiffness = 1.0;     // N/m
+  static constexpr double kMaxStiffness = 1.0e7;   // N/m
+  static constexpr double kMaxForce = 1000.0;      // N
+  static constexpr int kMaxSamples = 1000;
+  static constexpr int kMinConeEdges = 3;
+  static constexpr int kMaxConeEdges = 64;
+};
+
+std::vector<ParameterError> validate(const ForceControlTuning& tuning);
+std::vector<ParameterError> validate(const GraspParameters& parameters);
+
+// Validate one sensor goal against its max_force: goals above the maximum are rejected here
+// (services) and clamped in the controller (never a larger force).
+std::vector<ParameterError> validateGoalForce(const SensorParameters& sensor, double goal);
+
+// Throws InvalidParameters when validate() finds anything.
+void checkParameters(const GraspParameters& parameters);
+
+// YAML: the keys are the field names above (see config/tiago_gripper.yaml). Unknown keys are
+// errors, so that a typo cannot silently fall back to a default. Both throw
+// InvalidParameters (or std::runtime_error for unreadable YAML) and validate the result.
+GraspParameters parametersFromYaml(const std::string& yaml_text);
+GraspParameters parametersFromYamlFile(const std::string& path);
+
+}  // namespace tactile_grasp_controller::core

@@ -1,0 +1,48 @@
+// Enumerations shared by every part of the core: grasp phases, phase-III modes and the
+// force-closure predicate.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace tactile_grasp_controller::core {
+
+// The paper's three phases (Fig. 2). The numeric values are the ones published on the
+// grasp-state topic, so they must stay stable.
+enum class Phase : std::uint8_t {
+  kTrajectory = 1,    // I: follow the trajectory open-loop
+  kContact = 2,       // II: stop and hold, waiting for force closure
+  kForceControl = 3,  // III: PI control of the normal forces
+};
+
+// What phase III does once the forces are reached.
+enum class ForceControlMode : std::uint8_t {
+  kHold = 0,    // keep holding the force until told otherwise
+  kFinish = 1,  // report success once every sensor has settled on its goal
+};
+
+// How force closure is decided when a new contact appears.
+enum class ClosurePredicate : std::uint8_t {
+  kGeometric = 0,   // grasp matrix + friction cones, solved as a linear programme
+  kAllSensors = 1,  // every configured sensor is in contact
+  kSubsets = 2,     // every sensor of at least one configured subset is in contact
+};
+
+// Contact model used in the grasp matrix.
+enum class ContactModel : std::uint8_t {
+  kSoftFinger = 0,          // the paper's B: three forces and the torsion about the normal
+  kPointWithFriction = 1,   // three forces, no torsion
+};
+
+const char* toString(Phase phase);
+const char* toString(ForceControlMode mode);
+const char* toString(ClosurePredicate predicate);
+const char* toString(ContactModel model);
+
+// Parsing from the names used in YAML and services; throw std::invalid_argument naming the
+// accepted values.
+ForceControlMode parseForceControlMode(const std::string& text);
+ClosurePredicate parseClosurePredicate(const std::string& text);
+ContactModel parseContactModel(const std::string& text);
+
+}  // namespace tactile_grasp_controller::core

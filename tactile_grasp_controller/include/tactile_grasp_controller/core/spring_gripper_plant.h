@@ -1,0 +1,54 @@
+// A small parallel-jaw gripper plant for the scripted demo and the core's tests: two
+// prismatic fingers driven by first-order position servos, a fixed elastic object between
+// them, and fingertip load cells sampled slowly, late and noisily. Allocation-free per step.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <random>
+
+#include "tactile_grasp_controller/core/contact_detector.h"
+
+namespace tactile_grasp_controller::core {
+
+struct SpringGripperConfig {
+  double servo_bandwidth = 6.283;  // rad/s, first-order servo pole (1 Hz)
+  double max_velocity = 0.05;      // m/s, per finger
+  double finger_offset = 0.005;    // m, fingertip surface at y = +-(q + offset)
+  double object_center = 0.0;      // m, along y in the gripper frame
+  double object_radius = 0.0255;   // m
+  double object_stiffness = 1000;  // N/m, per contact
+  double sensor_rate = 100.0;      // Hz
+  double sensor_latency = 0.005;   // s, acquisition to availability
+  double noise_std = 0.0;          // N, Gaussian
+  std::uint32_t seed = 1;
+};
+
+// Finger 0 is the left one (+y), finger 1 the right one (-y). q = 0 is closed.
+class SpringGripperPlant {
+ public:
+  explicit SpringGripperPlant(const SpringGripperConfig& config, double q0 = 0.04);
+
+  void step(double now, double dt, double command_left, double command_right);
+
+  double position(int finger) const { return q_[finger]; }
+  double force(int finger) const;  // N, true contact force
+  const TactileSample& sample(int finger) const { return published_[finger]; }
+
+ private:
+  struct Pending {
+    double available_at;
+    TactileSample sample;
+  };
+
+  SpringGripperConfig config_;
+  std::array<double, 2> q_;
+  std::array<TactileSample, 2> published_{};
+  std::array<std::array<Pending, 16>, 2> pending_{};
+  std::array<int, 2> pending_count_{0, 0};
+  double next_sample_time_ = 0.0;
+  std::mt19937 rng_;
+  std::normal_distribution<double> noise_{0.0, 1.0};
+};
+
+}  // namespace tactile_grasp_controller::core

@@ -1,0 +1,403 @@
+#include "tactile_grasp_controller/core/grasp_controller.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tactile_grasp_controller::core {
+namespace {
+
+FrictionModel frictionOf(const GraspParameters& p) {
+  return {p.contact_model, p.friction_coefficient, p.torsion_coefficient, p.friction_cone_edges};
+}
+
+const GraspParameters& checked(const GraspParameters& p) {
+  checkParameters(p);
+  if (p.sensors.size() > AsyncForceClosure::kMaxContacts) {
+    throw InvalidParameters({{"sensors", "at most " +
+                                             std::to_string(AsyncForceClosure::kMaxContacts) +
+                                             " sensors are supported"}});
+  }
+  return p;
+}
+
+bool has(std::uint64_t mask, std::size_t bit) { return (mask >> bit) & 1u; }
+
+}  // namespace
+
+GraspController::GraspController(const GraspParameters& parameters, const std::string& urdf_xml,
+                                 bool start_worker)
+    : parameters_(checked(parameters)),
+      tuning_(parameters.tuning),
+      kinematics_(urdf_xml, parameters.base_link, parameters.joints, parameters.sensors),
+      closure_(frictionOf(parameters)) {
+  const std::size_t n = parameters_.sensors.size();
+  const std::size_t nj = parameters_.joints.size();
+  law_.configure(n, nj, parameters_.jacobian_damping);
+
+  detectors_.resize(n);
+  ContactDetector::Config config;
+  config.noise_threshold = tuning_.noise_threshold;
+  config.release_threshold = parameters_.release_threshold;
+  config.contact_samples = parameters_.contact_samples;
+  config.release_samples = parameters_.release_samples;
+  config.timeout = parameters_.sensor_timeout;
+  for (auto& detector : detectors_) detector.configure(config);
+
+  joint_sensors_.resize(nj);
+  for (std::size_t s = 0; s < n; ++s) {
+    for (int j : kinematics_.chainJoints(s)) joint_sensors_[j].push_back(static_cast<int>(s));
+  }
+  for (const auto& subset : parameters_.closure_subsets) {
+    std::uint64_t mask = 0;
+    for (const auto& name : subset) {
+      for (std::size_t s = 0; s < n; ++s) {
+        if (parameters_.sensors[s].name == name) mask |= 1ull << s;
+      }
+    }
+    subset_masks_.push_back(mask);
+  }
+
+  active_sensor_.assign(n, 0);
+  integrate_.assign(n, 1);
+  clamped_chain_.assign(n, 0);
+  forces_ = Eigen::VectorXd::Zero(n);
+  goals_ = Eigen::VectorXd::Zero(n);
+  for (std::size_t s = 0; s < n; ++s) goals_(s) = parameters_.sensors[s].goal_force;
+  normals_ = Eigen::MatrixXd::Zero(3, n);
+  active_joint_.assign(nj, 0);
+  rejoining_.assign(nj, 0);
+  hold_ = command_ = last_command_ = q_measured_ = Eigen::VectorXd::Zero(nj);
+  status_.sensors.resize(n);
+  status_.joints.resize(nj);
+
+  if (start_worker && parameters_.closure_predicate == ClosurePredicate::kGeometric) {
+    closure_.startWorker();
+  }
+}
+
+void GraspController::setTuning(const ForceControlTuning& tuning) {
+  tuning_ = tuning;
+  for (auto& detector : detectors_) detector.setNoiseThreshold(tuning.noise_threshold);
+}
+
+void GraspController::setGoalForce(std::size_t sensor, double goal) {
+  if (sensor >= parameters_.sensors.size()) return;
+  const double max_force = parameters_.sensors[sensor].max_force;
+  goals_(sensor) = std::isfinite(goal) ? std::clamp(goal, 0.0, max_force) : 0.0;
+}
+
+void GraspController::start(double now, const Eigen::VectorXd& q_measured) {
+  (void)now;
+  for (auto& detector : detectors_) detector.reset();
+  for (std::size_t s = 0; s < detectors_.size(); ++s) law_.resetIntegral(s);
+  contact_mask_ = force_control_mask_ = 0;
+  std::fill(active_sensor_.begin(), active_sensor_.end(), 0);
+  std::fill(clamped_chain_.begin(), clamped_chain_.end(), 0);
+  std::fill(active_joint_.begin(), active_joint_.end(), 0);
+  std::fill(rejoining_.begin(), rejoining_.end(), 0);
+  hold_ = q_measured;
+  command_ = q_measured;
+  last_command_ = q_measured;
+  closure_dirty_ = false;
+  request_mask_ = 0;
+  ++request_id_;  // an answer to a request of an earlier grasp is discarded
+  settled_time_ = 0.0;
+  for (auto& s : status_.sensors) s = SensorStatus{};
+  for (auto& j : status_.joints) j = JointStatus{};
+  status_.closure = ForceClosureResult{};
+  status_.closure_pending = false;
+  status_.outcome = GraspOutcome::kRunning;
+  status_.events = 0;
+  started_ = true;
+}
+
+const Eigen::VectorXd& GraspController::update(double now, double dt,
+                                               const Eigen::VectorXd& q_measured,
+                                               const Eigen::VectorXd& q_trajectory,
+                                               const std::vector<TactileSample>& samples) {
+  if (!started_) start(now, q_measured);
+  status_.events = 0;
+  last_command_ = command_;
+
+  status_.joint_state_invalid = !q_measured.allFinite();
+  if (status_.joint_state_invalid || samples.size() != detectors_.size()) {
+    // Nothing can be trusted: hold every joint where it was commanded.
+    for (auto& j : status_.joints) j.frozen = true;
+    return command_;
+  }
+  q_measured_ = q_measured;
+  kinematics_.update(q_measured_);
+
+  detectContacts(now, samples);
+  collectForceClosure();
+  requestForceClosure();
+  computeCommands(dt, q_trajectory);
+  applyEnvelope(dt);
+  updateOutcome(dt);
+  return command_;
+}
+
+void GraspController::detectContacts(double now, const std::vector<TactileSample>& samples) {
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    auto& out = status_.sensors[s];
+    const bool was_stale = out.stale;
+    const bool was_contact = out.contact;
+    const ContactStatus& in = detectors_[s].update(now, samples[s]);
+    out.stale = in.stale;
+    out.force = in.force;
+    out.contact = in.contact;
+    out.goal = goals_(s);
+    out.error = out.goal - out.force;
+    forces_(s) = in.force;
+    normals_.col(s) = kinematics_.normal(s);
+    if (out.stale && !was_stale) status_.events |= kEventSensorStale;
+
+    const bool overload = !out.stale && in.force > parameters_.sensors[s].max_force;
+    if (overload && !out.overload) status_.events |= kEventOverload;
+    out.overload = overload;
+
+    if (out.contact && !was_contact) {
+      status_.events |= kEventContact;
+      contact_mask_ |= 1ull << s;
+      closure_dirty_ = true;
+      // Phase II: every phase-I joint of this chain stops where it is.
+      for (int j : kinematics_.chainJoints(s)) {
+        if (status_.joints[j].phase == Phase::kTrajectory) {
+          status_.joints[j].phase = Phase::kContact;
+          hold_(j) = q_measured_(j);
+          rejoining_[j] = 0;
+        }
+      }
+    } else if (!out.contact && was_contact) {
+      status_.events |= kEventContactLost;
+      contact_mask_ &= ~(1ull << s);
+      if (has(force_control_mask_, s)) breakForceClosure();
+      closure_dirty_ = closure_dirty_ && contact_mask_ != 0;
+    }
+  }
+  refreshJointPhases();
+}
+
+void GraspController::breakForceClosure() {
+  status_.events |= kEventClosureBroken;
+  force_control_mask_ = 0;
+  for (std::size_t j = 0; j < status_.joints.size(); ++j) {
+    if (status_.joints[j].phase == Phase::kForceControl) {
+      status_.joints[j].phase = Phase::kContact;
+      hold_(j) = command_(j);  // keep the force it had, never more
+    }
+  }
+  // The remaining contacts are evaluated afresh.
+  closure_dirty_ = contact_mask_ != 0;
+}
+
+// A joint is in the highest phase of its chains; a joint that leaves II for I approaches the
+// trajectory gradually.
+void GraspController::refreshJointPhases() {
+  for (std::size_t j = 0; j < status_.joints.size(); ++j) {
+    Phase phase = Phase::kTrajectory;
+    for (int s : joint_sensors_[j]) {
+      if (has(force_control_mask_, s)) {
+        phase = Phase::kForceControl;
+        break;
+      }
+      if (has(contact_mask_, s)) phase = Phase::kContact;
+    }
+    auto& joint = status_.joints[j];
+    if (joint.phase != Phase::kTrajectory && phase == Phase::kTrajectory) rejoining_[j] = 1;
+    joint.phase = phase;
+  }
+}
+
+bool GraspController::predicateHolds(std::uint64_t mask) const {
+  if (parameters_.closure_predicate == ClosurePredicate::kAllSensors) {
+    const std::size_t n = detectors_.size();
+    const std::uint64_t all = n >= 64 ? ~0ull : (1ull << n) - 1;
+    return mask == all;
+  }
+  for (std::uint64_t subset : subset_masks_) {
+    if ((mask & subset) == subset) return true;
+  }
+  return false;
+}
+
+void GraspController::requestForceClosure() {
+  if (!closure_dirty_) return;
+  // Only contacts not yet in phase III can extend the grasp; a set already controlled needs
+  // no evaluation.
+  if ((contact_mask_ & ~force_control_mask_) == 0) {
+    closure_dirty_ = false;
+    return;
+  }
+  if (parameters_.closure_predicate != ClosurePredicate::kGeometric) {
+    closure_dirty_ = false;
+    const bool closure = predicateHolds(contact_mask_);
+    status_.closure = ForceClosureResult{closure, closure, closure ? 6 : 0, closure ? 1.0 : 0.0};
+    if (closure) enterForceControl(contact_mask_);
+    return;
+  }
+  std::size_t count = 0;
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    if (!has(contact_mask_, s)) continue;
+    contacts_[count].position = kinematics_.position(s);
+    contacts_[count].normal = kinematics_.normal(s);
+    ++count;
+  }
+  if (closure_.submit(contacts_.data(), count, request_id_ + 1)) {
+    ++request_id_;
+    request_mask_ = contact_mask_;
+    closure_dirty_ = false;
+    status_.closure_pending = true;
+  }
+  // Otherwise the worker is busy with an older set; its answer will be discarded and this
+  // set posted on a later cycle.
+}
+
+void GraspController::collectForceClosure() {
+  ForceClosureResult result;
+  std::uint64_t id = 0;
+  if (!closure_.poll(result, id)) return;
+  if (id != request_id_) return;  // an answer to an older request
+  status_.closure_pending = false;
+  if (request_mask_ != contact_mask_) {
+    closure_dirty_ = contact_mask_ != 0;  // the contacts changed meanwhile: ask again
+    return;
+  }
+  status_.closure = result;
+  if (result.force_closure) enterForceControl(request_mask_);
+}
+
+void GraspController::enterForceControl(std::uint64_t mask) {
+  status_.events |= kEventForceClosure;
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    if (has(mask, s) && !has(force_control_mask_, s)) law_.resetIntegral(s);
+  }
+  force_control_mask_ |= mask;
+  settled_time_ = 0.0;
+  for (std::size_t j = 0; j < status_.joints.size(); ++j) {
+    const Phase before = status_.joints[j].phase;
+    bool enters = false;
+    for (int s : joint_sensors_[j]) enters = enters || has(mask, s);
+    if (enters && before != Phase::kForceControl) {
+      // q_III: the position it held in II, or its current command if it came from I.
+      hold_(j) = before == Phase::kContact ? hold_(j) : command_(j);
+    }
+  }
+  refreshJointPhases();
+}
+
+void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajectory) {
+  const std::size_t n = detectors_.size();
+  const std::size_t nj = status_.joints.size();
+  for (std::size_t s = 0; s < n; ++s) {
+    active_sensor_[s] = has(force_control_mask_, s) && !status_.sensors[s].stale;
+    // Anti-windup: no integration while the chain was clamped on the last cycle.
+    integrate_[s] = !clamped_chain_[s];
+    status_.sensors[s].phase = has(force_control_mask_, s) ? Phase::kForceControl
+                               : has(contact_mask_, s)     ? Phase::kContact
+                                                           : Phase::kTrajectory;
+  }
+  // A joint is frozen when a stale sensor sits on one of its chains, or after FINISH.
+  const bool finished = status_.outcome == GraspOutcome::kSucceeded;
+  bool any_force_control = false;
+  for (std::size_t j = 0; j < nj; ++j) {
+    bool frozen = finished;
+    for (int s : joint_sensors_[j]) frozen = frozen || status_.sensors[s].stale;
+    status_.joints[j].frozen = frozen;
+    active_joint_[j] = status_.joints[j].phase == Phase::kForceControl && !frozen;
+    any_force_control = any_force_control || active_joint_[j];
+  }
+
+  const Eigen::VectorXd* dq = nullptr;
+  if (any_force_control) {
+    dq = &law_.compute(tuning_, forces_, goals_, normals_, kinematics_.jacobian(), active_sensor_,
+                       active_joint_, integrate_, dt);
+  }
+
+  for (std::size_t j = 0; j < nj; ++j) {
+    auto& joint = status_.joints[j];
+    joint.delta = 0.0;
+    if (joint.frozen) {
+      command_(j) = last_command_(j);
+      continue;
+    }
+    switch (joint.phase) {
+      case Phase::kTrajectory:
+        command_(j) = std::isfinite(q_trajectory(j)) ? q_trajectory(j) : last_command_(j);
+        break;
+      case Phase::kContact:
+        command_(j) = hold_(j);
+        break;
+      case Phase::kForceControl:
+        joint.delta = (*dq)(j);
+        command_(j) = hold_(j) + joint.delta;  // eq. (6)
+        break;
+    }
+  }
+}
+
+void GraspController::applyEnvelope(double dt) {
+  const std::size_t n = detectors_.size();
+  const std::size_t nj = status_.joints.size();
+  const Eigen::MatrixXd& jacobian = kinematics_.jacobian();
+  const double damping2 = parameters_.jacobian_damping * parameters_.jacobian_damping;
+
+  // Back off along -n on every overloaded chain: the reference itself moves, so the retreat
+  // accumulates until the force is below max_force again.
+  for (std::size_t s = 0; s < n; ++s) {
+    if (!status_.sensors[s].overload) continue;
+    const auto rows = jacobian.middleRows<3>(3 * static_cast<Eigen::Index>(s));
+    const double step = parameters_.backoff_speed * dt;
+    for (int j : kinematics_.chainJoints(s)) {
+      if (status_.joints[j].phase == Phase::kTrajectory || status_.joints[j].frozen) continue;
+      // Per-joint share of the motion of the sensor along -n (damped, one column at a time).
+      const double along = rows.col(j).dot(normals_.col(s));
+      const double shift = -step * along / (along * along + damping2);
+      hold_(j) += shift;
+      command_(j) += shift;
+    }
+  }
+
+  std::fill(clamped_chain_.begin(), clamped_chain_.end(), 0);
+  for (std::size_t j = 0; j < nj; ++j) {
+    auto& joint = status_.joints[j];
+    // Phase II commands a measured (or already commanded) position and needs no bound.
+    const bool bounded = joint.phase == Phase::kForceControl || (joint.phase == Phase::kTrajectory && rejoining_[j]);
+    if (!bounded || joint.frozen) continue;
+    double value = command_(j);
+    const double previous = last_command_(j);
+    value = std::clamp(value, previous - parameters_.max_delta_q,
+                       previous + parameters_.max_delta_q);
+    const JointLimits& limits = kinematics_.limits(j);
+    value = std::clamp(value, limits.lower, limits.upper);
+    if (value != command_(j)) {
+      if (joint.phase == Phase::kForceControl) {
+        for (int s : joint_sensors_[j]) clamped_chain_[s] = 1;
+      }
+    } else if (joint.phase == Phase::kTrajectory) {
+      rejoining_[j] = 0;  // caught up with the trajectory: plain phase I again
+    }
+    command_(j) = value;
+  }
+  for (std::size_t j = 0; j < nj; ++j) status_.joints[j].command = command_(j);
+}
+
+void GraspController::updateOutcome(double dt) {
+  if (tuning_.mode != ForceControlMode::kFinish || status_.outcome != GraspOutcome::kRunning) {
+    return;
+  }
+  const std::size_t n = detectors_.size();
+  const std::uint64_t all = n >= 64 ? ~0ull : (1ull << n) - 1;
+  bool settled = force_control_mask_ == all;
+  for (std::size_t s = 0; settled && s < n; ++s) {
+    const auto& sensor = status_.sensors[s];
+    settled = !sensor.stale && std::abs(sensor.goal - sensor.force) <= parameters_.goal_tolerance;
+  }
+  settled_time_ = settled ? settled_time_ + dt : 0.0;
+  if (settled && settled_time_ >= parameters_.settle_time) {
+    status_.outcome = GraspOutcome::kSucceeded;
+    status_.events |= kEventGoalReached;
+  }
+}
+
+}  // namespace tactile_grasp_controller::core

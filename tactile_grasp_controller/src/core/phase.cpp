@@ -1,0 +1,60 @@
+#include "tactile_grasp_controller/core/phase.h"
+
+#include <stdexcept>
+
+namespace tactile_grasp_controller::core {
+
+const char* toString(Phase phase) {
+  switch (phase) {
+    case Phase::kTrajectory:
+      return "trajectory";
+    case Phase::kContact:
+      return "contact";
+    case Phase::kForceControl:
+      return "force_control";
+  }
+  return "unknown";
+}
+
+const char* toString(ForceControlMode mode) {
+  return mode == ForceControlMode::kHold ? "hold" : "finish";
+}
+
+const char* toString(ClosurePredicate predicate) {
+  switch (predicate) {
+    case ClosurePredicate::kGeometric:
+      return "geometric";
+    case ClosurePredicate::kAllSensors:
+      return "all_sensors";
+    case ClosurePredicate::kSubsets:
+      return "subsets";
+  }
+  return "unknown";
+}
+
+const char* toString(ContactModel model) {
+  return model == ContactModel::kSoftFinger ? "soft_finger" : "point_with_friction";
+}
+
+ForceControlMode parseForceControlMode(const std::string& text) {
+  if (text == "hold") return ForceControlMode::kHold;
+  if (text == "finish") return ForceControlMode::kFinish;
+  throw std::invalid_argument("mode '" + text + "' is not one of: hold, finish");
+}
+
+ClosurePredicate parseClosurePredicate(const std::string& text) {
+  if (text == "geometric") return ClosurePredicate::kGeometric;
+  if (text == "all_sensors") return ClosurePredicate::kAllSensors;
+  if (text == "subsets") return ClosurePredicate::kSubsets;
+  throw std::invalid_argument("closure_predicate '" + text +
+                              "' is not one of: geometric, all_sensors, subsets");
+}
+
+ContactModel parseContactModel(const std::string& text) {
+  if (text == "soft_finger") return ContactModel::kSoftFinger;
+  if (text == "point_with_friction") return ContactModel::kPointWithFriction;
+  throw std::invalid_argument("contact_model '" + text +
+                              "' is not one of: soft_finger, point_with_friction");
+}
+
+}  // namespace tactile_grasp_controller::core

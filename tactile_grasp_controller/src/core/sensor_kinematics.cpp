@@ -1,0 +1,101 @@
+#include "tactile_grasp_controller/core/sensor_kinematics.h"
+
+#include <kdl/frames.hpp>
+#include <kdl/tree.hpp>
+#include <kdl_parser/kdl_parser.hpp>
+#include <urdf_parser/urdf_parser.h>
+
+#include <algorithm>
+
+namespace tactile_grasp_controller::core {
+
+SensorKinematics::SensorKinematics(const std::string& urdf_xml, const std::string& base_link,
+                                   const std::vector<std::string>& joints,
+                                   const std::vector<SensorParameters>& sensors)
+    : joint_count_(joints.size()) {
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(urdf_xml);
+  if (!model) throw KinematicsError("the robot description is not a valid URDF");
+  if (!model->getLink(base_link)) {
+    throw KinematicsError("base_link '" + base_link + "' is not a link of robot '" +
+                          model->getName() + "'");
+  }
+  KDL::Tree tree;
+  if (!kdl_parser::treeFromUrdfModel(*model, tree)) {
+    throw KinematicsError("kdl_parser cannot build a tree from robot '" + model->getName() + "'");
+  }
+
+  limits_.resize(joints.size());
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    const auto joint = model->getJoint(joints[j]);
+    if (!joint) {
+      throw KinematicsError("controlled joint '" + joints[j] + "' is not in robot '" +
+                            model->getName() + "'");
+    }
+    if (joint->type == urdf::Joint::FIXED || joint->type == urdf::Joint::FLOATING ||
+        joint->type == urdf::Joint::PLANAR) {
+      throw KinematicsError("controlled joint '" + joints[j] +
+                            "' must be revolute, continuous or prismatic");
+    }
+    if (joint->limits && joint->type != urdf::Joint::CONTINUOUS) {
+      limits_[j] = {joint->limits->lower, joint->limits->upper};
+    }
+  }
+
+  chains_.resize(sensors.size());
+  for (std::size_t s = 0; s < sensors.size(); ++s) {
+    const auto& sensor = sensors[s];
+    auto& c = chains_[s];
+    if (!model->getLink(sensor.frame)) {
+      throw KinematicsError("sensor '" + sensor.name + "': frame '" + sensor.frame +
+                            "' is not a link of robot '" + model->getName() + "'");
+    }
+    if (!tree.getChain(base_link, sensor.frame, c.chain)) {
+      throw KinematicsError("sensor '" + sensor.name + "': no chain from '" + base_link +
+                            "' to '" + sensor.frame + "'");
+    }
+    for (const auto& segment : c.chain.segments) {
+      const auto& joint = segment.getJoint();
+      if (joint.getType() == KDL::Joint::None) continue;
+      const auto found = std::find(joints.begin(), joints.end(), joint.getName());
+      if (found == joints.end()) {
+        throw KinematicsError("sensor '" + sensor.name + "': joint '" + joint.getName() +
+                              "' on the chain from '" + base_link + "' is not controlled");
+      }
+      c.joint_index.push_back(static_cast<int>(found - joints.begin()));
+    }
+    if (c.joint_index.empty()) {
+      throw KinematicsError("sensor '" + sensor.name + "': the chain from '" + base_link +
+                            "' to '" + sensor.frame + "' has no controlled joint");
+    }
+    c.fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(c.chain);
+    c.jac_solver = std::make_unique<KDL::ChainJntToJacSolver>(c.chain);
+    c.q.resize(c.chain.getNrOfJoints());
+    c.jac.resize(c.chain.getNrOfJoints());
+    c.normal_axis = sensor.normal_axis.normalized();
+  }
+  jacobian_ = Eigen::MatrixXd::Zero(3 * sensors.size(), joints.size());
+  update(Eigen::VectorXd::Zero(joints.size()));
+}
+
+void SensorKinematics::update(const Eigen::VectorXd& q) {
+  for (std::size_t s = 0; s < chains_.size(); ++s) {
+    auto& c = chains_[s];
+    for (std::size_t k = 0; k < c.joint_index.size(); ++k) c.q(k) = q(c.joint_index[k]);
+    KDL::Frame pose;
+    c.fk->JntToCart(c.q, pose);
+    c.jac_solver->JntToJac(c.q, c.jac);
+    for (int r = 0; r < 3; ++r) {
+      c.position(r) = pose.p(r);
+    }
+    const KDL::Vector n = pose.M * KDL::Vector(c.normal_axis.x(), c.normal_axis.y(),
+                                               c.normal_axis.z());
+    c.normal = Eigen::Vector3d(n.x(), n.y(), n.z());
+    auto rows = jacobian_.middleRows<3>(3 * static_cast<Eigen::Index>(s));
+    rows.setZero();
+    for (std::size_t k = 0; k < c.joint_index.size(); ++k) {
+      rows.col(c.joint_index[k]) = c.jac.data.block<3, 1>(0, static_cast<Eigen::Index>(k));
+    }
+  }
+}
+
+}  // namespace tactile_grasp_controller::core
