@@ -84,7 +84,7 @@ if(CATKIN_ENABLE_TESTING)
   foreach(name contact_detector parameters sensor_kinematics force_closure grasp_force_law
                grasp_controller allocation)
     catkin_add_gtest(test_${name} test/core/test_${name}.cpp test/core/test_support.cpp)
-    target_link_libraries(test_${name} tactile_grasp_core)
+    target_link_libraries(test_${name} tactile_grasp_core gtest_main)
     target_compile_definitions(test_${name} PRIVATE TGC_SOURCE_DIR="${TGC_TEST_DATA}")
   endforeach()
 endif()

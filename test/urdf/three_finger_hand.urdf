@@ -15,7 +15,7 @@
   <joint name="a_mount" type="fixed">
     <parent link="palm"/>
     <child link="a_root"/>
-    <origin xyz="0.050000 0.000000 0.02" rpy="0 0 0.000000"/>
+    <origin xyz="0.050000000000 0.000000000000 0.02" rpy="0 0 0.000000000000"/>
   </joint>
   <link name="a_link1"/>
   <joint name="a_joint1" type="revolute">
@@ -51,7 +51,7 @@
   <joint name="b_mount" type="fixed">
     <parent link="palm"/>
     <child link="b_root"/>
-    <origin xyz="-0.025000 0.043301 0.02" rpy="0 0 2.094395"/>
+    <origin xyz="-0.025000000000 0.043301270189 0.02" rpy="0 0 2.094395102393"/>
   </joint>
   <link name="b_link1"/>
   <joint name="b_joint1" type="revolute">
@@ -87,7 +87,7 @@
   <joint name="c_mount" type="fixed">
     <parent link="palm"/>
     <child link="c_root"/>
-    <origin xyz="-0.025000 -0.043301 0.02" rpy="0 0 4.188790"/>
+    <origin xyz="-0.025000000000 -0.043301270189 0.02" rpy="0 0 4.188790204786"/>
   </joint>
   <link name="c_link1"/>
   <joint name="c_joint1" type="revolute">

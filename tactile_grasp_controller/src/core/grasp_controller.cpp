@@ -13,9 +13,9 @@ FrictionModel frictionOf(const GraspParameters& p) {
 const GraspParameters& checked(const GraspParameters& p) {
   checkParameters(p);
   if (p.sensors.size() > AsyncForceClosure::kMaxContacts) {
-    throw InvalidParameters({{"sensors", "at most " +
-                                             std::to_string(AsyncForceClosure::kMaxContacts) +
-                                             " sensors are supported"}});
+    throw InvalidParameters(
+        {{"sensors", "at most " + std::to_string(AsyncForceClosure::kMaxContacts) +
+                         " sensors are supported"}});
   }
   return p;
 }
@@ -362,12 +362,13 @@ void GraspController::applyEnvelope(double dt) {
   for (std::size_t j = 0; j < nj; ++j) {
     auto& joint = status_.joints[j];
     // Phase II commands a measured (or already commanded) position and needs no bound.
-    const bool bounded = joint.phase == Phase::kForceControl || (joint.phase == Phase::kTrajectory && rejoining_[j]);
+    const bool bounded =
+        joint.phase == Phase::kForceControl || (joint.phase == Phase::kTrajectory && rejoining_[j]);
     if (!bounded || joint.frozen) continue;
     double value = command_(j);
     const double previous = last_command_(j);
-    value = std::clamp(value, previous - parameters_.max_delta_q,
-                       previous + parameters_.max_delta_q);
+    value =
+        std::clamp(value, previous - parameters_.max_delta_q, previous + parameters_.max_delta_q);
     const JointLimits& limits = kinematics_.limits(j);
     value = std::clamp(value, limits.lower, limits.upper);
     if (value != command_(j)) {

@@ -16,15 +16,11 @@ void GraspForceLaw::configure(std::size_t sensors, std::size_t joints, double da
   ldlt_ = Eigen::LDLT<Eigen::MatrixXd>(cols);
 }
 
-const Eigen::VectorXd& GraspForceLaw::compute(const ForceControlTuning& tuning,
-                                              const Eigen::VectorXd& forces,
-                                              const Eigen::VectorXd& goals,
-                                              const Eigen::MatrixXd& normals,
-                                              const Eigen::MatrixXd& jacobian,
-                                              const std::vector<std::uint8_t>& active_sensor,
-                                              const std::vector<std::uint8_t>& active_joint,
-                                              const std::vector<std::uint8_t>& integrate,
-                                              double dt) {
+const Eigen::VectorXd& GraspForceLaw::compute(
+    const ForceControlTuning& tuning, const Eigen::VectorXd& forces, const Eigen::VectorXd& goals,
+    const Eigen::MatrixXd& normals, const Eigen::MatrixXd& jacobian,
+    const std::vector<std::uint8_t>& active_sensor, const std::vector<std::uint8_t>& active_joint,
+    const std::vector<std::uint8_t>& integrate, double dt) {
   const Eigen::Index sensors = forces.size();
   for (Eigen::Index i = 0; i < sensors; ++i) {
     auto dx = dx_.segment<3>(3 * i);

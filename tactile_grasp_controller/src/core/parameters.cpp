@@ -34,8 +34,8 @@ class Checker {
   // lower < value <= upper, or lower <= value <= upper when closed.
   void range(const std::string& field, double value, double lower, double upper,
              bool lower_closed) {
-    const bool ok = std::isfinite(value) && (lower_closed ? value >= lower : value > lower) &&
-                    value <= upper;
+    const bool ok =
+        std::isfinite(value) && (lower_closed ? value >= lower : value > lower) && value <= upper;
     if (!ok) {
       fail(field, number(value) + " is out of range: must be in " + (lower_closed ? "[" : "(") +
                       number(lower) + ", " + number(upper) + "]");
@@ -92,7 +92,8 @@ std::vector<ParameterError> validate(const GraspParameters& p) {
   std::set<std::string> sensor_names;
   for (std::size_t i = 0; i < p.sensors.size(); ++i) {
     const auto& sensor = p.sensors[i];
-    const std::string field = "sensors[" + (sensor.name.empty() ? std::to_string(i) : sensor.name) + "]";
+    const std::string field =
+        "sensors[" + (sensor.name.empty() ? std::to_string(i) : sensor.name) + "]";
     if (sensor.name.empty()) check.fail(field + ".name", "must not be empty");
     if (!sensor_names.insert(sensor.name).second) {
       check.fail(field + ".name", "'" + sensor.name + "' is listed twice");
@@ -257,8 +258,7 @@ GraspParameters parametersFromYaml(const std::string& yaml_text) {
       p.backoff_speed = read<double>(v, key, errors, p.backoff_speed);
     } else if (key == "closure_predicate") {
       try {
-        p.closure_predicate =
-            parseClosurePredicate(read<std::string>(v, key, errors, "geometric"));
+        p.closure_predicate = parseClosurePredicate(read<std::string>(v, key, errors, "geometric"));
       } catch (const std::invalid_argument& e) {
         errors.push_back({key, e.what()});
       }

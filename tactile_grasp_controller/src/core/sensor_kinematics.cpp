@@ -1,9 +1,9 @@
 #include "tactile_grasp_controller/core/sensor_kinematics.h"
 
+#include <urdf_parser/urdf_parser.h>
 #include <kdl/frames.hpp>
 #include <kdl/tree.hpp>
 #include <kdl_parser/kdl_parser.hpp>
-#include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
 
@@ -50,8 +50,8 @@ SensorKinematics::SensorKinematics(const std::string& urdf_xml, const std::strin
                             "' is not a link of robot '" + model->getName() + "'");
     }
     if (!tree.getChain(base_link, sensor.frame, c.chain)) {
-      throw KinematicsError("sensor '" + sensor.name + "': no chain from '" + base_link +
-                            "' to '" + sensor.frame + "'");
+      throw KinematicsError("sensor '" + sensor.name + "': no chain from '" + base_link + "' to '" +
+                            sensor.frame + "'");
     }
     for (const auto& segment : c.chain.segments) {
       const auto& joint = segment.getJoint();
@@ -87,8 +87,8 @@ void SensorKinematics::update(const Eigen::VectorXd& q) {
     for (int r = 0; r < 3; ++r) {
       c.position(r) = pose.p(r);
     }
-    const KDL::Vector n = pose.M * KDL::Vector(c.normal_axis.x(), c.normal_axis.y(),
-                                               c.normal_axis.z());
+    const KDL::Vector n =
+        pose.M * KDL::Vector(c.normal_axis.x(), c.normal_axis.y(), c.normal_axis.z());
     c.normal = Eigen::Vector3d(n.x(), n.y(), n.z());
     auto rows = jacobian_.middleRows<3>(3 * static_cast<Eigen::Index>(s));
     rows.setZero();

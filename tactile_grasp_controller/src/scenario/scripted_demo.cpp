@@ -85,10 +85,11 @@ int main(int argc, char** argv) {
     SpringGripperConfig config;
     config.object_center = 0.008;  // 8 mm towards the left finger
     config.object_stiffness = parameters.tuning.stiffness;
-    config.noise_std = 0.004;       // N, Table I's sigma order of magnitude
-    std::printf("Scripted grasp: tape-roll-like object (k = %.0f N/m, radius %.1f mm) placed "
-                "%.0f mm towards the left finger;\nboth fingers commanded from 40 mm to 0 in 2 s.\n\n",
-                config.object_stiffness, config.object_radius * 1000, config.object_center * 1000);
+    config.noise_std = 0.004;  // N, Table I's sigma order of magnitude
+    std::printf(
+        "Scripted grasp: tape-roll-like object (k = %.0f N/m, radius %.1f mm) placed "
+        "%.0f mm towards the left finger;\nboth fingers commanded from 40 mm to 0 in 2 s.\n\n",
+        config.object_stiffness, config.object_radius * 1000, config.object_center * 1000);
     std::printf("Tactile grasp controller (goal %.1f N per finger, Kp %.1f, Ki %.1f):\n",
                 parameters.sensors[0].goal_force, parameters.tuning.kp, parameters.tuning.ki);
     const RunSummary tactile = run(&controller, config, true);

@@ -8,15 +8,15 @@ namespace tactile_grasp_controller::core {
 // The latest sample of one sensor as the real-time loop sees it: the loop runs at 1 kHz, the
 // sensors at 100-180 Hz, so most cycles see the same sample again; only a newer stamp counts.
 struct TactileSample {
-  double force = 0.0;  // N, normal force, positive pushes the object
-  double stamp = -1.0; // s, acquisition time; negative means "never received"
+  double force = 0.0;   // N, normal force, positive pushes the object
+  double stamp = -1.0;  // s, acquisition time; negative means "never received"
 };
 
 struct ContactStatus {
   bool contact = false;
-  bool stale = false;     // no new sample within the timeout, or a NaN/inf value
+  bool stale = false;  // no new sample within the timeout, or a NaN/inf value
   bool new_sample = false;
-  double force = 0.0;     // N, last valid force (0 before any)
+  double force = 0.0;  // N, last valid force (0 before any)
 };
 
 // Contact needs `contact_samples` consecutive new samples above the noise threshold; release
@@ -25,11 +25,11 @@ struct ContactStatus {
 class ContactDetector {
  public:
   struct Config {
-    double noise_threshold = 0.21;  // N
-    double release_threshold = 0.1; // N
+    double noise_threshold = 0.21;   // N
+    double release_threshold = 0.1;  // N
     int contact_samples = 1;
     int release_samples = 3;
-    double timeout = 0.1;           // s
+    double timeout = 0.1;  // s
   };
 
   // Non-real-time.

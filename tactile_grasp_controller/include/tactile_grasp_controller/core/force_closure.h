@@ -18,9 +18,9 @@ struct Contact {
 
 struct FrictionModel {
   ContactModel contact_model = ContactModel::kSoftFinger;
-  double mu = 0.3;           // 1, tangential Coulomb coefficient
-  double mu_torsion = 0.005; // m, |f_tau| <= mu_torsion f_z (soft finger only)
-  int cone_edges = 8;        // sides of the pyramid inscribed in each friction cone
+  double mu = 0.3;            // 1, tangential Coulomb coefficient
+  double mu_torsion = 0.005;  // m, |f_tau| <= mu_torsion f_z (soft finger only)
+  int cone_edges = 8;         // sides of the pyramid inscribed in each friction cone
 };
 
 struct ForceClosureResult {

@@ -70,18 +70,18 @@ struct SensorStatus {
 
 struct JointStatus {
   Phase phase = Phase::kTrajectory;
-  bool frozen = false;       // held at its last command (stale sensor, bad input, finished)
-  double command = 0.0;      // rad or m
-  double delta = 0.0;        // rad or m, J^+ u of eq. (5), 0 outside phase III
+  bool frozen = false;   // held at its last command (stale sensor, bad input, finished)
+  double command = 0.0;  // rad or m
+  double delta = 0.0;    // rad or m, J^+ u of eq. (5), 0 outside phase III
 };
 
 struct GraspStatus {
   std::vector<SensorStatus> sensors;
   std::vector<JointStatus> joints;
-  ForceClosureResult closure;   // of the last evaluation
-  bool closure_pending = false; // an evaluation is in flight; the chains wait in II
+  ForceClosureResult closure;    // of the last evaluation
+  bool closure_pending = false;  // an evaluation is in flight; the chains wait in II
   GraspOutcome outcome = GraspOutcome::kRunning;
-  std::uint32_t events = 0;     // GraspEvent bits of this cycle
+  std::uint32_t events = 0;  // GraspEvent bits of this cycle
   bool joint_state_invalid = false;
 };
 
@@ -149,7 +149,7 @@ class GraspController {
   Eigen::VectorXd hold_, command_, last_command_, q_measured_;
 
   // Force closure bookkeeping.
-  bool closure_dirty_ = false;         // the contact set changed since the last request
+  bool closure_dirty_ = false;  // the contact set changed since the last request
   std::uint64_t request_id_ = 0;
   std::uint64_t request_mask_ = 0;
   double settled_time_ = 0.0;

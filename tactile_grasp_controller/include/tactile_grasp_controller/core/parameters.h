@@ -25,10 +25,10 @@ struct SensorParameters {
 // The parameters that may change at run time (services, dynamic_reconfigure). Plain values
 // only, so that a copy of the same shape never allocates.
 struct ForceControlTuning {
-  double kp = 1.9;                 // 1, proportional gain of eq. (4)
-  double ki = 3.2;                 // 1/s, integral gain of eq. (4)
-  double stiffness = 1000.0;       // N/m, object stiffness k of eq. (3)
-  double noise_threshold = 0.21;   // N, f_theta: contact above it
+  double kp = 1.9;                // 1, proportional gain of eq. (4)
+  double ki = 3.2;                // 1/s, integral gain of eq. (4)
+  double stiffness = 1000.0;      // N/m, object stiffness k of eq. (3)
+  double noise_threshold = 0.21;  // N, f_theta: contact above it
   ForceControlMode mode = ForceControlMode::kFinish;
 };
 
@@ -52,8 +52,8 @@ struct GraspParameters {
   double jacobian_damping = 1e-3;  // m, damped least squares lambda in J^T (J J^T + l^2 I)^-1
 
   // Safety envelope.
-  double max_delta_q = 5e-5;       // rad or m per cycle, largest command change in II and III
-  double backoff_speed = 0.01;     // m/s, retreat along -n while a force exceeds max_force
+  double max_delta_q = 5e-5;    // rad or m per cycle, largest command change in II and III
+  double backoff_speed = 0.01;  // m/s, retreat along -n while a force exceeds max_force
 
   // Force closure.
   ClosurePredicate closure_predicate = ClosurePredicate::kGeometric;
@@ -83,9 +83,9 @@ class InvalidParameters : public std::invalid_argument {
 // Limits shared by validation and the run-time setters (services clamp or reject with them).
 struct ParameterLimits {
   static constexpr double kMaxGain = 1000.0;
-  static constexpr double kMinStiffness = 1.0;     // N/m
-  static constexpr double kMaxStiffness = 1.0e7;   // N/m
-  static constexpr double kMaxForce = 1000.0;      // N
+  static constexpr double kMinStiffness = 1.0;    // N/m
+  static constexpr double kMaxStiffness = 1.0e7;  // N/m
+  static constexpr double kMaxForce = 1000.0;     // N
   static constexpr int kMaxSamples = 1000;
   static constexpr int kMinConeEdges = 3;
   static constexpr int kMaxConeEdges = 64;

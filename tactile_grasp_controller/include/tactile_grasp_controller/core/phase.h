@@ -30,8 +30,8 @@ enum class ClosurePredicate : std::uint8_t {
 
 // Contact model used in the grasp matrix.
 enum class ContactModel : std::uint8_t {
-  kSoftFinger = 0,          // the paper's B: three forces and the torsion about the normal
-  kPointWithFriction = 1,   // three forces, no torsion
+  kSoftFinger = 0,         // the paper's B: three forces and the torsion about the normal
+  kPointWithFriction = 1,  // three forces, no torsion
 };
 
 const char* toString(Phase phase);

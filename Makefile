@@ -1,0 +1,36 @@
+# The two commands of the README:
+#   make demo   the main job (a grasp by the real controller code on a simulated gripper)
+#   make test   every test suite, formatting and lint, with one summary line
+# Each runs the same idempotent setup first (tools/setup.sh).
+SHELL := /bin/bash
+export PATH := /usr/bin:$(PATH)
+VENV := .venv/bin
+CXX_SOURCES = $(shell git ls-files '*.cpp' '*.h' 2>/dev/null || find tactile_grasp_controller test benchmark -name '*.cpp' -o -name '*.h')
+PY_SOURCES = tactile_grasp_controller/python tactile_labjack_driver test tools
+
+.PHONY: setup demo test lint format bench clean
+
+setup:
+	@tools/setup.sh
+
+demo: setup
+	@build/devel/lib/tactile_grasp_controller/tactile_grasp_scripted_demo .
+
+test: setup
+	@tools/run_tests.sh
+
+lint:
+	@clang-format --dry-run -Werror $(CXX_SOURCES)
+	@$(VENV)/ruff check $(PY_SOURCES)
+	@$(VENV)/ruff format --check $(PY_SOURCES)
+
+format:
+	@clang-format -i $(CXX_SOURCES)
+	@$(VENV)/ruff format $(PY_SOURCES)
+
+bench: setup
+	@build/devel/lib/tactile_grasp_controller/core_benchmark --benchmark_repetitions=5 \
+	  --benchmark_report_aggregates_only=true
+
+clean:
+	rm -rf build

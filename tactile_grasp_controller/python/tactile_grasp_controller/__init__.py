@@ -1,0 +1,1 @@
+"""Python side of tactile_grasp_controller: bindings, experiments, analysis (later issues)."""

@@ -1,0 +1,107 @@
+// update() must not touch the heap: a counting operator new, per thread, around 100,000
+// control cycles that include contacts, force closure (solved on the worker thread, whose
+// allocations are not the real-time thread's), phase changes, lost contacts, stale data and
+// run-time parameter changes.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <new>
+#include <thread>
+
+#include "tactile_grasp_controller/core/grasp_controller.h"
+#include "tactile_grasp_controller/core/spring_gripper_plant.h"
+#include "test_support.h"
+
+namespace {
+thread_local bool counting = false;
+thread_local long allocations = 0;
+}  // namespace
+
+void* operator new(std::size_t size) {
+  if (counting) ++allocations;
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) { return operator new(size); }
+void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+  if (counting) ++allocations;
+  return std::malloc(size ? size : 1);
+}
+void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept {
+  return operator new(size, tag);
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace core = tactile_grasp_controller::core;
+
+TEST(Allocation, CounterSeesAnAllocation) {
+  // The counter itself must be able to fail the test below.
+  counting = true;
+  auto* leak = new std::vector<int>(100);
+  counting = false;
+  delete leak;
+  EXPECT_GE(allocations, 1);
+  allocations = 0;
+}
+
+TEST(Allocation, UpdateAllocatesNothingOverAHundredThousandCycles) {
+  auto p = tgc_test::gripperParameters();
+  p.tuning.mode = core::ForceControlMode::kHold;
+  core::GraspController controller(p, tgc_test::gripperUrdf(), /*start_worker=*/true);
+  core::SpringGripperConfig config;
+  config.object_center = 0.006;
+  config.noise_std = 0.004;
+  core::SpringGripperPlant plant(config, 0.04);
+
+  Eigen::VectorXd q(2), traj(2), cmd(2);
+  std::vector<core::TactileSample> samples(2);
+  q << plant.position(0), plant.position(1);
+  controller.start(0.0, q);
+  std::uint32_t events = 0;
+  long phase_changes = 0;
+  core::Phase last_phase = core::Phase::kTrajectory;
+  core::ForceControlTuning tuning = controller.tuning();
+
+  counting = true;
+  const double dt = 0.001;
+  for (int i = 0; i < 100000; ++i) {
+    const double t = i * dt;
+    const int in_grasp = i % 20000;  // five grasps of 20 s
+    if (in_grasp == 0) controller.start(t, q);
+    q << plant.position(0), plant.position(1);
+    traj.setConstant(in_grasp >= 2000 ? 0.0 : 0.04 * (1.0 - in_grasp / 2000.0));
+    samples[0] = plant.sample(0);
+    samples[1] = plant.sample(1);
+    if (in_grasp > 12000 && in_grasp < 12300) samples[1].stamp = 0.0;  // right sensor stale
+    if (in_grasp == 13000) samples[0].force = std::nan("");            // a NaN sample
+    if (in_grasp == 14000) {
+      tuning.ki = 6.2;  // run-time parameter change
+      controller.setTuning(tuning);
+      controller.setGoalForce(0, 2.0);
+    }
+    cmd = controller.update(t, dt, q, traj, samples);
+    if (in_grasp > 16000 && in_grasp < 16500) cmd << 0.045, 0.045;  // opened: contact lost
+    plant.step(t, dt, cmd(0), cmd(1));
+    events |= controller.status().events;
+    if (controller.status().joints[0].phase != last_phase) {
+      ++phase_changes;
+      last_phase = controller.status().joints[0].phase;
+    }
+    // Give the worker a chance on this 2-core machine, without blocking the loop.
+    if (controller.status().closure_pending) std::this_thread::yield();
+  }
+  counting = false;
+
+  EXPECT_EQ(allocations, 0);
+  // The run really went through what it claims to cover.
+  EXPECT_TRUE(events & core::kEventContact);
+  EXPECT_TRUE(events & core::kEventForceClosure);
+  EXPECT_TRUE(events & core::kEventContactLost);
+  EXPECT_TRUE(events & core::kEventSensorStale);
+  EXPECT_GE(phase_changes, 10);
+}

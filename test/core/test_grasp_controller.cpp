@@ -1,0 +1,307 @@
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include "tactile_grasp_controller/core/grasp_controller.h"
+#include "test_support.h"
+
+namespace core = tactile_grasp_controller::core;
+using core::Phase;
+
+namespace {
+
+// Drives the gripper controller with scripted forces; the measured position is the command
+// (an ideal servo), unless a test pins it.
+struct Driver {
+  core::GraspController controller;
+  double t = 0.0;
+  int cycle = 0;
+  Eigen::VectorXd q = Eigen::VectorXd::Constant(2, 0.04), traj = q;
+  std::vector<core::TactileSample> samples;
+  std::uint32_t seen_events = 0;
+
+  explicit Driver(const core::GraspParameters& p, const std::string& urdf = tgc_test::gripperUrdf())
+      : controller(p, urdf, false), samples(p.sensors.size()) {
+    q = traj = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(p.joints.size()), 0.04);
+    controller.start(0.0, q);
+  }
+  // One 1 ms cycle; every 10th cycle brings new samples with these forces.
+  const Eigen::VectorXd& step(const std::vector<double>& forces) {
+    t += 0.001;
+    if (cycle++ % 10 == 0) {
+      for (std::size_t s = 0; s < samples.size(); ++s) samples[s] = {forces[s], t};
+    }
+    const Eigen::VectorXd& cmd = controller.update(t, 0.001, q, traj, samples);
+    controller.forceClosure().processPending();
+    seen_events |= controller.status().events;
+    q = cmd;
+    return cmd;
+  }
+  void run(int cycles, const std::vector<double>& forces) {
+    for (int i = 0; i < cycles; ++i) step(forces);
+  }
+  Phase joint(std::size_t j) const { return controller.status().joints[j].phase; }
+};
+
+}  // namespace
+
+TEST(GraspController, WithoutContactTheCommandIsTheTrajectory) {
+  Driver d(tgc_test::gripperParameters());
+  for (int i = 0; i < 500; ++i) {
+    d.traj.setConstant(0.04 - 0.00002 * i);
+    const Eigen::VectorXd cmd = d.step({0.0, 0.0});
+    ASSERT_EQ(cmd, d.traj) << i;  // identical, sample for sample
+  }
+  EXPECT_EQ(d.joint(0), Phase::kTrajectory);
+}
+
+TEST(GraspController, OneFingerTouchesFirstAndStopsWhileTheOtherCloses) {
+  auto p = tgc_test::gripperParameters();
+  core::GraspController controller(p, tgc_test::gripperUrdf(), false);
+  core::SpringGripperConfig plant;
+  plant.object_center = 0.008;  // closer to the left finger
+  const auto trace = tgc_test::runGripperLoop(controller, plant, 8.0);
+
+  std::size_t left_contact = 0, right_contact = 0;
+  for (std::size_t i = 0; i < trace.time.size(); ++i) {
+    if (!left_contact && trace.phase_left[i] != Phase::kTrajectory) left_contact = i;
+    if (!right_contact && trace.phase_right[i] != Phase::kTrajectory) right_contact = i;
+  }
+  ASSERT_GT(left_contact, 0u);
+  ASSERT_GT(right_contact, left_contact + 200);  // the right finger arrives much later
+  // While the right finger closes, the left one stays where it touched.
+  const double left_at_contact = trace.q_left[left_contact];
+  for (std::size_t i = left_contact; i < right_contact; ++i) {
+    EXPECT_EQ(trace.phase_left[i], Phase::kContact);
+    EXPECT_NEAR(trace.q_left[i], left_at_contact, 5e-4);
+    EXPECT_LT(trace.force_left[i], 0.6);  // it only keeps touching
+  }
+  EXPECT_LT(trace.q_right[right_contact - 1], trace.q_right[left_contact] - 0.01);
+  EXPECT_EQ(trace.phase_left.back(), Phase::kForceControl);
+  EXPECT_EQ(trace.outcome, core::GraspOutcome::kSucceeded);
+  EXPECT_NEAR(trace.force_left.back(), 1.0, p.goal_tolerance + 0.02);
+}
+
+TEST(GraspController, FinishSucceedsOnlyAfterTheSettleTime) {
+  auto p = tgc_test::gripperParameters();
+  p.settle_time = 0.2;
+  Driver d(p);
+  d.run(20, {0.5, 0.5});
+  ASSERT_EQ(d.joint(0), Phase::kForceControl);
+  d.run(150, {1.0, 1.0});
+  EXPECT_EQ(d.controller.status().outcome, core::GraspOutcome::kRunning);
+  d.run(100, {1.0, 1.0});
+  EXPECT_EQ(d.controller.status().outcome, core::GraspOutcome::kSucceeded);
+  EXPECT_TRUE(d.seen_events & core::kEventGoalReached);
+  // Finished: the command is frozen where it was.
+  const Eigen::VectorXd held = d.controller.command();
+  d.run(100, {0.5, 0.5});
+  EXPECT_EQ(d.controller.command(), held);
+}
+
+TEST(GraspController, HoldNeverFinishesAndFollowsANewGoal) {
+  auto p = tgc_test::gripperParameters();
+  p.tuning.mode = core::ForceControlMode::kHold;
+  Driver d(p);
+  d.run(20, {0.5, 0.5});
+  d.run(2000, {1.0, 1.0});
+  EXPECT_EQ(d.controller.status().outcome, core::GraspOutcome::kRunning);
+  const Eigen::VectorXd before = d.controller.command();
+  d.controller.setGoalForce(0, 2.0);
+  d.controller.setGoalForce(1, 2.0);
+  d.run(200, {1.0, 1.0});
+  // A higher goal with the same measured force squeezes further: both fingers close.
+  EXPECT_LT(d.controller.command()(0), before(0));
+  EXPECT_LT(d.controller.command()(1), before(1));
+  EXPECT_DOUBLE_EQ(d.controller.status().sensors[0].goal, 2.0);
+}
+
+TEST(GraspController, GoalsAreClampedToTheMaximumForce) {
+  Driver d(tgc_test::gripperParameters());
+  d.controller.setGoalForce(0, 50.0);
+  d.controller.setGoalForce(1, std::numeric_limits<double>::quiet_NaN());
+  d.step({0.0, 0.0});
+  EXPECT_DOUBLE_EQ(d.controller.status().sensors[0].goal, 8.0);
+  EXPECT_DOUBLE_EQ(d.controller.status().sensors[1].goal, 0.0);
+}
+
+TEST(GraspController, ContactLostInPhaseTwoResumesTheTrajectoryGradually) {
+  auto p = tgc_test::gripperParameters();
+  Driver d(p);
+  d.traj.setConstant(0.01);  // the trajectory wants to be closed
+  d.q.setConstant(0.03);
+  d.run(20, {0.5, 0.0});
+  ASSERT_EQ(d.joint(0), Phase::kContact);
+  const double held = d.controller.command()(0);
+  d.run(50, {0.5, 0.0});
+  EXPECT_DOUBLE_EQ(d.controller.command()(0), held);
+  d.run(40, {0.0, 0.0});  // released after three samples below 0.1 N
+  ASSERT_EQ(d.joint(0), Phase::kTrajectory);
+  EXPECT_TRUE(d.seen_events & core::kEventContactLost);
+  // Back towards the trajectory at most max_delta_q per cycle.
+  double previous = d.controller.command()(0);
+  for (int i = 0; i < 100; ++i) {
+    const double now = d.step({0.0, 0.0})(0);
+    EXPECT_LE(previous - now, p.max_delta_q + 1e-12);
+    previous = now;
+  }
+  d.run(1000, {0.0, 0.0});
+  EXPECT_DOUBLE_EQ(d.controller.command()(0), 0.01);
+}
+
+TEST(GraspController, ContactLostInPhaseThreeDropsToHoldingWithoutSqueezing) {
+  auto p = tgc_test::gripperParameters();
+  p.tuning.mode = core::ForceControlMode::kHold;
+  Driver d(p);
+  d.traj.setConstant(0.0);
+  d.run(20, {0.5, 0.5});
+  d.run(500, {0.8, 0.8});
+  ASSERT_EQ(d.joint(1), Phase::kForceControl);
+  d.run(40, {0.8, 0.0});  // the right finger loses the object
+  EXPECT_TRUE(d.seen_events & core::kEventClosureBroken);
+  EXPECT_EQ(d.joint(0), Phase::kContact);
+  EXPECT_EQ(d.joint(1), Phase::kTrajectory);
+  const double left = d.controller.command()(0);
+  d.run(200, {0.8, 0.0});
+  EXPECT_DOUBLE_EQ(d.controller.command()(0), left);  // holding, not pushing
+  EXPECT_LT(d.controller.command()(1), d.controller.status().joints[1].command + 1e-12);
+  // The right finger closes again, touches, and force control resumes.
+  d.run(20, {0.8, 0.5});
+  EXPECT_EQ(d.joint(0), Phase::kForceControl);
+  EXPECT_EQ(d.joint(1), Phase::kForceControl);
+}
+
+TEST(GraspController, OverloadBacksOff) {
+  auto p = tgc_test::gripperParameters();
+  p.tuning.mode = core::ForceControlMode::kHold;
+  Driver d(p);
+  d.run(20, {0.5, 0.5});
+  const Eigen::VectorXd before = d.controller.command();
+  d.run(100, {9.0, 1.0});  // above max_force 8 N on the left
+  EXPECT_TRUE(d.controller.status().sensors[0].overload);
+  EXPECT_TRUE(d.seen_events & core::kEventOverload);
+  // Retreat along -n: the left finger opens by at least backoff_speed * time.
+  EXPECT_GT(d.controller.command()(0) - before(0), 0.5 * p.backoff_speed * 0.1);
+}
+
+TEST(GraspController, StaleSensorFreezesItsChain) {
+  auto p = tgc_test::gripperParameters();
+  p.tuning.mode = core::ForceControlMode::kHold;
+  Driver d(p);
+  d.run(20, {0.5, 0.5});
+  d.run(200, {0.6, 0.6});
+  // The left sensor stops publishing; the right one goes on.
+  double frozen_at = std::numeric_limits<double>::quiet_NaN();
+  for (int i = 0; i < 400; ++i) {
+    d.t += 0.001;
+    if (i % 10 == 0) d.samples[1] = {0.6, d.t};
+    d.controller.update(d.t, 0.001, d.q, d.traj, d.samples);
+    if (std::isnan(frozen_at) && d.controller.status().sensors[0].stale) {
+      frozen_at = d.controller.command()(0);
+      EXPECT_NEAR(i, 100, 11);  // after sensor_timeout
+    }
+  }
+  const auto& status = d.controller.status();
+  EXPECT_TRUE(status.sensors[0].stale);
+  EXPECT_FALSE(status.sensors[1].stale);
+  EXPECT_TRUE(status.joints[0].frozen);
+  EXPECT_FALSE(status.joints[1].frozen);
+  EXPECT_DOUBLE_EQ(d.controller.command()(0), frozen_at);
+}
+
+TEST(GraspController, NanForceIsStaleAndNeverAContact) {
+  Driver d(tgc_test::gripperParameters());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  d.traj.setConstant(0.02);
+  d.run(30, {nan, 0.0});
+  EXPECT_TRUE(d.controller.status().sensors[0].stale);
+  EXPECT_FALSE(d.controller.status().sensors[0].contact);
+  EXPECT_TRUE(d.controller.status().joints[0].frozen);
+  EXPECT_DOUBLE_EQ(d.controller.command()(0), 0.04);  // it did not follow the trajectory
+  EXPECT_DOUBLE_EQ(d.controller.command()(1), 0.02);
+}
+
+TEST(GraspController, NonFiniteJointStateFreezesEverything) {
+  Driver d(tgc_test::gripperParameters());
+  d.run(10, {0.0, 0.0});
+  const Eigen::VectorXd held = d.controller.command();
+  d.q(1) = std::numeric_limits<double>::quiet_NaN();
+  d.traj.setConstant(0.0);
+  d.t += 0.001;
+  const Eigen::VectorXd cmd = d.controller.update(d.t, 0.001, d.q, d.traj, d.samples);
+  EXPECT_TRUE(d.controller.status().joint_state_invalid);
+  EXPECT_EQ(cmd, held);
+}
+
+TEST(GraspController, ChainsWaitInPhaseTwoWhileClosureIsBeingSolved) {
+  auto p = tgc_test::gripperParameters();
+  core::GraspController controller(p, tgc_test::gripperUrdf(), false);
+  Eigen::VectorXd q = Eigen::VectorXd::Constant(2, 0.02);
+  std::vector<core::TactileSample> samples{{0.5, 0.001}, {0.5, 0.001}};
+  controller.start(0.0, q);
+  for (int i = 1; i <= 50; ++i) controller.update(0.001 * i, 0.001, q, q, samples);
+  EXPECT_TRUE(controller.status().closure_pending);
+  EXPECT_EQ(controller.status().joints[0].phase, Phase::kContact);
+  ASSERT_TRUE(controller.forceClosure().processPending());
+  controller.update(0.051, 0.001, q, q, samples);
+  EXPECT_FALSE(controller.status().closure_pending);
+  EXPECT_TRUE(controller.status().closure.force_closure);
+  EXPECT_EQ(controller.status().joints[0].phase, Phase::kForceControl);
+}
+
+TEST(GraspController, WorkerThreadSolvesClosure) {
+  core::GraspController controller(tgc_test::gripperParameters(), tgc_test::gripperUrdf(), true);
+  Eigen::VectorXd q = Eigen::VectorXd::Constant(2, 0.02);
+  std::vector<core::TactileSample> samples{{0.5, 0.0}, {0.5, 0.0}};
+  controller.start(0.0, q);
+  // Synthetic time advances only with the loop; the worker runs on the wall clock. Bounded
+  // wait: at most 10 s of wall time.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  int i = 0;
+  while (controller.status().joints[0].phase != Phase::kForceControl &&
+         std::chrono::steady_clock::now() < deadline) {
+    samples[0].stamp = samples[1].stamp = 0.001 * i;
+    controller.update(0.001 * i, 0.001, q, q, samples);
+    ++i;
+    std::this_thread::yield();
+  }
+  EXPECT_EQ(controller.status().joints[0].phase, Phase::kForceControl);
+}
+
+TEST(GraspController, SubsetPredicateNeedsAWholeSubset) {
+  auto p = tgc_test::handParameters();
+  p.closure_predicate = core::ClosurePredicate::kSubsets;
+  p.closure_subsets = {{"a", "b"}};
+  Driver d(p, tgc_test::handUrdf());
+  d.run(20, {0.0, 0.0, 0.5});
+  EXPECT_EQ(d.joint(7), Phase::kContact);
+  d.run(20, {0.5, 0.0, 0.5});
+  EXPECT_EQ(d.joint(1), Phase::kContact);
+  d.run(20, {0.5, 0.5, 0.5});
+  EXPECT_EQ(d.joint(1), Phase::kForceControl);
+  EXPECT_EQ(d.joint(7), Phase::kForceControl);  // the whole contact set enters phase III
+}
+
+TEST(GraspController, ThreeFingerHandStopsPerChainAndClosesOnThreeContacts) {
+  auto p = tgc_test::handParameters();
+  Driver d(p, tgc_test::handUrdf());
+  // Straight fingers: the fingertips lie on a circle with their normals towards its centre.
+  d.q.setZero();
+  d.traj.setZero();
+  d.controller.start(0.0, d.q);
+  d.run(20, {0.5, 0.0, 0.0});
+  // Finger a and the shared palm joint stop; b and c keep following the trajectory.
+  for (int j : {0, 1, 2, 3}) EXPECT_EQ(d.joint(j), Phase::kContact) << j;
+  for (int j : {4, 5, 6, 7, 8}) EXPECT_EQ(d.joint(j), Phase::kTrajectory) << j;
+  d.run(20, {0.5, 0.5, 0.0});
+  for (int j : {4, 5, 6}) EXPECT_EQ(d.joint(j), Phase::kContact) << j;
+  EXPECT_EQ(d.joint(7), Phase::kTrajectory);
+  // Two fingertips 120 degrees apart are not force closure; the third one completes it.
+  EXPECT_FALSE(d.controller.status().closure.force_closure);
+  d.run(20, {0.5, 0.5, 0.5});
+  EXPECT_TRUE(d.controller.status().closure.force_closure);
+  for (int j = 0; j < 9; ++j) EXPECT_EQ(d.joint(j), Phase::kForceControl) << j;
+}
