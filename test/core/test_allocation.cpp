@@ -4,6 +4,7 @@
 // run-time parameter changes.
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
@@ -19,33 +20,57 @@ thread_local bool counting = false;
 thread_local long allocations = 0;
 }  // namespace
 
-void* operator new(std::size_t size) {
+// Every heap entry point of glibc, so that Eigen's aligned_malloc and C code are counted as
+// well as operator new (which ends up in malloc).
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+
+void* malloc(std::size_t size) {
   if (counting) ++allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
+  return __libc_malloc(size);
 }
-void* operator new[](std::size_t size) { return operator new(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
+void* calloc(std::size_t count, std::size_t size) {
   if (counting) ++allocations;
-  return std::malloc(size ? size : 1);
+  return __libc_calloc(count, size);
 }
-void* operator new[](std::size_t size, const std::nothrow_t& tag) noexcept {
-  return operator new(size, tag);
+void* realloc(void* pointer, std::size_t size) {
+  if (counting) ++allocations;
+  return __libc_realloc(pointer, size);
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void* memalign(std::size_t alignment, std::size_t size) {
+  if (counting) ++allocations;
+  return __libc_memalign(alignment, size);
+}
+void* aligned_alloc(std::size_t alignment, std::size_t size) { return memalign(alignment, size); }
+int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
+  *out = memalign(alignment, size);
+  return *out ? 0 : 12;  // ENOMEM
+}
+void free(void* pointer) { __libc_free(pointer); }
+}
 
 namespace core = tactile_grasp_controller::core;
 
-TEST(Allocation, CounterSeesAnAllocation) {
-  // The counter itself must be able to fail the test below.
+TEST(Allocation, CounterSeesEveryKindOfAllocation) {
+  // The counter itself must be able to fail the test below: operator new, Eigen's aligned
+  // allocator, and plain malloc all count.
   counting = true;
-  auto* leak = new std::vector<int>(100);
+  auto* vector = new std::vector<int>(100);
+  const long after_new = allocations;
+  Eigen::VectorXd eigen_vector(100);
+  const long after_eigen = allocations;
+  void* raw = std::malloc(10);
+  const long after_malloc = allocations;
   counting = false;
-  delete leak;
-  EXPECT_GE(allocations, 1);
+  delete vector;
+  std::free(raw);
+  EXPECT_GE(after_new, 1);
+  EXPECT_GT(after_eigen, after_new);
+  EXPECT_GT(after_malloc, after_eigen);
   allocations = 0;
 }
 

@@ -305,3 +305,35 @@ TEST(GraspController, ThreeFingerHandStopsPerChainAndClosesOnThreeContacts) {
   EXPECT_TRUE(d.controller.status().closure.force_closure);
   for (int j = 0; j < 9; ++j) EXPECT_EQ(d.joint(j), Phase::kForceControl) << j;
 }
+
+TEST(GraspController, AllSensorsPredicateWaitsForEverySensor) {
+  auto p = tgc_test::handParameters();
+  p.closure_predicate = core::ClosurePredicate::kAllSensors;
+  Driver d(p, tgc_test::handUrdf());
+  d.run(20, {0.5, 0.5, 0.0});
+  EXPECT_EQ(d.joint(1), Phase::kContact);
+  EXPECT_FALSE(d.controller.status().closure.force_closure);
+  d.run(20, {0.5, 0.5, 0.5});
+  EXPECT_TRUE(d.controller.status().closure.force_closure);
+  EXPECT_EQ(d.joint(1), Phase::kForceControl);
+}
+
+TEST(GraspController, WrongNumberOfSamplesHoldsEveryJoint) {
+  Driver d(tgc_test::gripperParameters());
+  d.run(10, {0.0, 0.0});
+  const Eigen::VectorXd held = d.controller.command();
+  d.traj.setConstant(0.0);
+  std::vector<core::TactileSample> one{{0.0, d.t}};
+  const Eigen::VectorXd cmd = d.controller.update(d.t + 0.001, 0.001, d.q, d.traj, one);
+  EXPECT_EQ(cmd, held);
+  EXPECT_TRUE(d.controller.status().joints[0].frozen);
+}
+
+TEST(GraspController, InvalidParametersAndUrdfAreRejectedAtConstruction) {
+  auto p = tgc_test::gripperParameters();
+  p.tuning.ki = -1.0;
+  EXPECT_THROW(core::GraspController(p, tgc_test::gripperUrdf(), false), core::InvalidParameters);
+  p = tgc_test::gripperParameters();
+  p.sensors[0].frame = "no_such_link";
+  EXPECT_THROW(core::GraspController(p, tgc_test::gripperUrdf(), false), core::KinematicsError);
+}

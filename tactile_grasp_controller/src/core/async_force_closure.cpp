@@ -5,6 +5,10 @@
 
 namespace tactile_grasp_controller::core {
 
+// The hand-over must never fall back to a lock inside std::atomic.
+static_assert(std::atomic<int>::is_always_lock_free,
+              "the force-closure hand-over needs lock-free atomics");
+
 bool AsyncForceClosure::submit(const Contact* contacts, std::size_t count, std::uint64_t id) {
   if (state_.load(std::memory_order_acquire) != kIdle || count > kMaxContacts) return false;
   for (std::size_t i = 0; i < count; ++i) contacts_[i] = contacts[i];
