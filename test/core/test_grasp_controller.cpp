@@ -337,3 +337,21 @@ TEST(GraspController, InvalidParametersAndUrdfAreRejectedAtConstruction) {
   p.sensors[0].frame = "no_such_link";
   EXPECT_THROW(core::GraspController(p, tgc_test::gripperUrdf(), false), core::KinematicsError);
 }
+
+TEST(GraspController, JointLimitStopsTheIntegralFromWindingUp) {
+  auto p = tgc_test::gripperParameters();
+  p.tuning.mode = core::ForceControlMode::kHold;
+  Driver d(p);
+  d.q.setConstant(0.001);  // nearly closed: the lower limit is 1 mm away
+  d.traj.setConstant(0.0);
+  d.controller.start(0.0, d.q);
+  d.run(20, {0.5, 0.5});
+  ASSERT_EQ(d.joint(0), Phase::kForceControl);
+  d.run(5000, {0.5, 0.5});  // the goal (1 N) cannot be reached: the command sits on the limit
+  EXPECT_DOUBLE_EQ(d.controller.command()(0), 0.0);
+  // Too much force now: without anti-windup the five seconds of integral would keep the finger
+  // on the limit for seconds; with it the finger opens at once.
+  d.run(50, {1.5, 1.5});
+  EXPECT_GT(d.controller.command()(0), 0.0);
+  EXPECT_GT(d.controller.command()(1), 0.0);
+}
