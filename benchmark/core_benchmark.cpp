@@ -4,38 +4,14 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include "tactile_grasp_controller/core/force_closure.h"
 #include "tactile_grasp_controller/core/grasp_controller.h"
+#include "test_support.h"
 
 using namespace tactile_grasp_controller::core;
 
 namespace {
-
-std::string readFile(const std::string& path) {
-  std::ifstream file(path);
-  std::stringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
-
-GraspParameters handParameters() {
-  GraspParameters p;
-  p.base_link = "hand_base";
-  p.joints = {"palm_joint", "a_joint1", "a_joint2", "a_joint3", "b_joint1",
-              "b_joint2",   "b_joint3", "c_joint1", "c_joint2"};
-  for (const char* f : {"a", "b", "c"}) {
-    SensorParameters s;
-    s.name = f;
-    s.frame = std::string(f) + "_tip_sensor";
-    s.normal_axis = Eigen::Vector3d(-1, 0, 0);
-    p.sensors.push_back(s);
-  }
-  p.closure_predicate = ClosurePredicate::kAllSensors;
-  return p;
-}
 
 // Steady phase-III update: every sensor in contact, force control running.
 void runUpdate(benchmark::State& state, const GraspParameters& p, const std::string& urdf) {
@@ -66,15 +42,14 @@ void runUpdate(benchmark::State& state, const GraspParameters& p, const std::str
 }
 
 void BM_GripperUpdate(benchmark::State& state) {
-  const std::string root = TGC_SOURCE_DIR;
-  runUpdate(state, parametersFromYamlFile(root + "/config/tiago_gripper.yaml"),
-            readFile(root + "/urdf/tiago_tactile_gripper.urdf"));
+  runUpdate(state, tgc_test::gripperParameters(), tgc_test::gripperUrdf());
 }
 BENCHMARK(BM_GripperUpdate);
 
 void BM_HandUpdate(benchmark::State& state) {
-  const std::string root = TGC_SOURCE_DIR;
-  runUpdate(state, handParameters(), readFile(root + "/test/urdf/three_finger_hand.urdf"));
+  auto parameters = tgc_test::handParameters();
+  parameters.closure_predicate = ClosurePredicate::kAllSensors;
+  runUpdate(state, parameters, tgc_test::handUrdf());
 }
 BENCHMARK(BM_HandUpdate);
 

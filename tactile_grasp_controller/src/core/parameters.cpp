@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -197,6 +199,100 @@ void readSensor(const YAML::Node& node, std::size_t index, SensorParameters& sen
   }
 }
 
+// Stores one value of the YAML map into the parameters, recording errors by field name.
+using FieldReader =
+    std::function<void(const YAML::Node&, GraspParameters&, std::vector<ParameterError>&)>;
+
+template <typename T, typename Member>
+FieldReader plain(const std::string& field, Member member) {
+  return [field, member](const YAML::Node& node, GraspParameters& p,
+                         std::vector<ParameterError>& errors) {
+    T& target = member(p);
+    target = read<T>(node, field, errors, target);
+  };
+}
+
+template <typename Enum>
+FieldReader named(const std::string& field, Enum (*parse)(const std::string&),
+                  std::function<Enum&(GraspParameters&)> member) {
+  return [field, parse, member](const YAML::Node& node, GraspParameters& p,
+                                std::vector<ParameterError>& errors) {
+    try {
+      member(p) = parse(read<std::string>(node, field, errors, ""));
+    } catch (const std::invalid_argument& e) {
+      errors.push_back({field, e.what()});
+    }
+  };
+}
+
+const std::map<std::string, FieldReader>& fieldReaders() {
+  using P = GraspParameters;
+  static const std::map<std::string, FieldReader> readers = {
+      {"base_link", plain<std::string>(
+                        "base_link", [](P & p) -> auto& { return p.base_link; })},
+      {"joints", plain<std::vector<std::string>>(
+                     "joints", [](P & p) -> auto& { return p.joints; })},
+      {"sensors",
+       [](const YAML::Node& node, P& p, std::vector<ParameterError>& errors) {
+         if (!node.IsSequence()) {
+           errors.push_back({"sensors", "must be a list of sensors"});
+           return;
+         }
+         p.sensors.resize(node.size());
+         for (std::size_t i = 0; i < node.size(); ++i) readSensor(node[i], i, p.sensors[i], errors);
+       }},
+      {"kp", plain<double>(
+                 "kp", [](P & p) -> auto& { return p.tuning.kp; })},
+      {"ki", plain<double>(
+                 "ki", [](P & p) -> auto& { return p.tuning.ki; })},
+      {"stiffness", plain<double>(
+                        "stiffness", [](P & p) -> auto& { return p.tuning.stiffness; })},
+      {"noise_threshold",
+       plain<double>(
+           "noise_threshold", [](P & p) -> auto& { return p.tuning.noise_threshold; })},
+      {"mode", named<ForceControlMode>(
+                   "mode", parseForceControlMode, [](P & p) -> auto& { return p.tuning.mode; })},
+      {"release_threshold",
+       plain<double>(
+           "release_threshold", [](P & p) -> auto& { return p.release_threshold; })},
+      {"contact_samples", plain<int>(
+                              "contact_samples", [](P & p) -> auto& { return p.contact_samples; })},
+      {"release_samples", plain<int>(
+                              "release_samples", [](P & p) -> auto& { return p.release_samples; })},
+      {"sensor_timeout", plain<double>(
+                             "sensor_timeout", [](P & p) -> auto& { return p.sensor_timeout; })},
+      {"goal_tolerance", plain<double>(
+                             "goal_tolerance", [](P & p) -> auto& { return p.goal_tolerance; })},
+      {"settle_time", plain<double>(
+                          "settle_time", [](P & p) -> auto& { return p.settle_time; })},
+      {"jacobian_damping",
+       plain<double>(
+           "jacobian_damping", [](P & p) -> auto& { return p.jacobian_damping; })},
+      {"max_delta_q", plain<double>(
+                          "max_delta_q", [](P & p) -> auto& { return p.max_delta_q; })},
+      {"backoff_speed", plain<double>(
+                            "backoff_speed", [](P & p) -> auto& { return p.backoff_speed; })},
+      {"closure_predicate", named<ClosurePredicate>(
+                                "closure_predicate", parseClosurePredicate,
+                                [](P & p) -> auto& { return p.closure_predicate; })},
+      {"closure_subsets", plain<std::vector<std::vector<std::string>>>(
+                              "closure_subsets", [](P & p) -> auto& { return p.closure_subsets; })},
+      {"contact_model",
+       named<ContactModel>(
+           "contact_model", parseContactModel, [](P & p) -> auto& { return p.contact_model; })},
+      {"friction_coefficient",
+       plain<double>(
+           "friction_coefficient", [](P & p) -> auto& { return p.friction_coefficient; })},
+      {"torsion_coefficient",
+       plain<double>(
+           "torsion_coefficient", [](P & p) -> auto& { return p.torsion_coefficient; })},
+      {"friction_cone_edges",
+       plain<int>(
+           "friction_cone_edges", [](P & p) -> auto& { return p.friction_cone_edges; })},
+  };
+  return readers;
+}
+
 }  // namespace
 
 GraspParameters parametersFromYaml(const std::string& yaml_text) {
@@ -212,72 +308,11 @@ GraspParameters parametersFromYaml(const std::string& yaml_text) {
   std::vector<ParameterError> errors;
   for (const auto& item : root) {
     const auto key = item.first.as<std::string>();
-    const auto& v = item.second;
-    if (key == "base_link") {
-      p.base_link = read<std::string>(v, key, errors, "");
-    } else if (key == "joints") {
-      p.joints = read<std::vector<std::string>>(v, key, errors, {});
-    } else if (key == "sensors") {
-      if (!v.IsSequence()) {
-        errors.push_back({key, "must be a list of sensors"});
-        continue;
-      }
-      p.sensors.resize(v.size());
-      for (std::size_t i = 0; i < v.size(); ++i) readSensor(v[i], i, p.sensors[i], errors);
-    } else if (key == "kp") {
-      p.tuning.kp = read<double>(v, key, errors, p.tuning.kp);
-    } else if (key == "ki") {
-      p.tuning.ki = read<double>(v, key, errors, p.tuning.ki);
-    } else if (key == "stiffness") {
-      p.tuning.stiffness = read<double>(v, key, errors, p.tuning.stiffness);
-    } else if (key == "noise_threshold") {
-      p.tuning.noise_threshold = read<double>(v, key, errors, p.tuning.noise_threshold);
-    } else if (key == "mode") {
-      try {
-        p.tuning.mode = parseForceControlMode(read<std::string>(v, key, errors, "finish"));
-      } catch (const std::invalid_argument& e) {
-        errors.push_back({key, e.what()});
-      }
-    } else if (key == "release_threshold") {
-      p.release_threshold = read<double>(v, key, errors, p.release_threshold);
-    } else if (key == "contact_samples") {
-      p.contact_samples = read<int>(v, key, errors, p.contact_samples);
-    } else if (key == "release_samples") {
-      p.release_samples = read<int>(v, key, errors, p.release_samples);
-    } else if (key == "sensor_timeout") {
-      p.sensor_timeout = read<double>(v, key, errors, p.sensor_timeout);
-    } else if (key == "goal_tolerance") {
-      p.goal_tolerance = read<double>(v, key, errors, p.goal_tolerance);
-    } else if (key == "settle_time") {
-      p.settle_time = read<double>(v, key, errors, p.settle_time);
-    } else if (key == "jacobian_damping") {
-      p.jacobian_damping = read<double>(v, key, errors, p.jacobian_damping);
-    } else if (key == "max_delta_q") {
-      p.max_delta_q = read<double>(v, key, errors, p.max_delta_q);
-    } else if (key == "backoff_speed") {
-      p.backoff_speed = read<double>(v, key, errors, p.backoff_speed);
-    } else if (key == "closure_predicate") {
-      try {
-        p.closure_predicate = parseClosurePredicate(read<std::string>(v, key, errors, "geometric"));
-      } catch (const std::invalid_argument& e) {
-        errors.push_back({key, e.what()});
-      }
-    } else if (key == "closure_subsets") {
-      p.closure_subsets = read<std::vector<std::vector<std::string>>>(v, key, errors, {});
-    } else if (key == "contact_model") {
-      try {
-        p.contact_model = parseContactModel(read<std::string>(v, key, errors, "soft_finger"));
-      } catch (const std::invalid_argument& e) {
-        errors.push_back({key, e.what()});
-      }
-    } else if (key == "friction_coefficient") {
-      p.friction_coefficient = read<double>(v, key, errors, p.friction_coefficient);
-    } else if (key == "torsion_coefficient") {
-      p.torsion_coefficient = read<double>(v, key, errors, p.torsion_coefficient);
-    } else if (key == "friction_cone_edges") {
-      p.friction_cone_edges = read<int>(v, key, errors, p.friction_cone_edges);
-    } else {
+    const auto reader = fieldReaders().find(key);
+    if (reader == fieldReaders().end()) {
       errors.push_back({key, "is not a known grasp parameter"});
+    } else {
+      reader->second(item.second, p, errors);
     }
   }
   if (!errors.empty()) throw InvalidParameters(std::move(errors));
