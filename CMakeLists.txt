@@ -53,10 +53,10 @@ add_library(tactile_grasp_core
   tactile_grasp_controller/src/core/force_closure.cpp
   tactile_grasp_controller/src/core/grasp_controller.cpp
   tactile_grasp_controller/src/core/grasp_force_law.cpp
+  tactile_grasp_controller/src/core/gripper_plant.cpp
   tactile_grasp_controller/src/core/parameters.cpp
   tactile_grasp_controller/src/core/phase.cpp
   tactile_grasp_controller/src/core/sensor_kinematics.cpp
-  tactile_grasp_controller/src/core/spring_gripper_plant.cpp
 )
 target_include_directories(tactile_grasp_core PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/tactile_grasp_controller/include
@@ -66,14 +66,18 @@ target_link_libraries(tactile_grasp_core PUBLIC
   PkgConfig::CLP yaml-cpp pthread)
 set_target_properties(tactile_grasp_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-# The scripted demo of `make demo` until the simulation lands.
-add_executable(tactile_grasp_scripted_demo tactile_grasp_controller/src/scenario/scripted_demo.cpp)
-target_link_libraries(tactile_grasp_scripted_demo tactile_grasp_core)
+# ---- Python bindings: tactile_grasp_controller._core, next to the package's Python sources --
+find_package(pybind11 CONFIG REQUIRED)
+pybind11_add_module(_core tactile_grasp_controller/src/bindings/core_module.cpp)
+target_link_libraries(_core PRIVATE tactile_grasp_core)
+set_target_properties(_core PROPERTIES
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tactile_grasp_controller/python/tactile_grasp_controller)
 
 # ---- Benchmarks ---------------------------------------------------------------------------
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
-  add_executable(core_benchmark benchmark/core_benchmark.cpp test/core/test_support.cpp)
+  add_executable(core_benchmark benchmark/core_benchmark.cpp test/core/test_support.cpp
+    test/core/spring_plant.cpp)
   target_include_directories(core_benchmark PRIVATE test/core)
   target_link_libraries(core_benchmark tactile_grasp_core benchmark::benchmark)
   target_compile_definitions(core_benchmark PRIVATE TGC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
@@ -83,8 +87,9 @@ endif()
 if(CATKIN_ENABLE_TESTING)
   set(TGC_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
   foreach(name contact_detector parameters sensor_kinematics force_closure grasp_force_law
-               grasp_controller allocation)
-    catkin_add_gtest(test_${name} test/core/test_${name}.cpp test/core/test_support.cpp)
+               grasp_controller allocation gripper_plant)
+    catkin_add_gtest(test_${name} test/core/test_${name}.cpp test/core/test_support.cpp
+                     test/core/spring_plant.cpp)
     target_link_libraries(test_${name} tactile_grasp_core gtest_main)
     target_compile_definitions(test_${name} PRIVATE TGC_SOURCE_DIR="${TGC_TEST_DATA}")
   endforeach()

@@ -14,7 +14,7 @@ setup:
 	@tools/setup.sh
 
 demo: setup
-	@build/devel/lib/tactile_grasp_controller/tactile_grasp_scripted_demo .
+	@$(VENV)/tactile-grasp simulate all --out out/demo
 
 test: setup
 	@tools/run_tests.sh

@@ -7,6 +7,7 @@
 
 #include "tactile_grasp_controller/core/force_closure.h"
 #include "tactile_grasp_controller/core/grasp_controller.h"
+#include "tactile_grasp_controller/core/gripper_plant.h"
 #include "test_support.h"
 
 using namespace tactile_grasp_controller::core;
@@ -70,6 +71,43 @@ void BM_ForceClosure(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ForceClosure)->Arg(2)->Arg(3)->Arg(5)->Unit(benchmark::kMicrosecond);
+
+// Ten seconds of the simulated gripper closing on the tape roll at the 1 kHz control rate
+// (ten physics steps each): the target is at most 0.1 s, 100 times faster than real time.
+void BM_PlantTenSecondGrasp(benchmark::State& state) {
+  for (auto _ : state) {
+    GripperPlant plant(PlantConfig{}, 0.044, 0.044);
+    for (int i = 0; i < 10000; ++i) plant.step(0.001, 0.0, 0.0);
+    benchmark::DoNotOptimize(plant.gap());
+  }
+}
+BENCHMARK(BM_PlantTenSecondGrasp)->Unit(benchmark::kMillisecond);
+
+// The same ten seconds closed through the controller (the C++ side of one simulated grasp).
+void BM_ClosedLoopTenSecondGrasp(benchmark::State& state) {
+  const auto parameters = tgc_test::gripperParameters();
+  const auto urdf = tgc_test::gripperUrdf();
+  for (auto _ : state) {
+    GripperPlant plant(PlantConfig{}, 0.044, 0.044);
+    GraspController controller(parameters, urdf, false);
+    Eigen::VectorXd q(2), traj(2);
+    std::vector<TactileSample> samples(2);
+    q << 0.044, 0.044;
+    controller.start(0.0, q);
+    for (int i = 0; i < 10000; ++i) {
+      const double t = i * 0.001;
+      q << plant.position(0), plant.position(1);
+      traj.setConstant(t >= 2.0 ? 0.0 : 0.044 * (1.0 - t / 2.0));
+      samples[0] = plant.sample(0);
+      samples[1] = plant.sample(1);
+      const Eigen::VectorXd& cmd = controller.update(t, 0.001, q, traj, samples);
+      controller.forceClosure().processPending();
+      plant.step(0.001, cmd(0), cmd(1));
+    }
+    benchmark::DoNotOptimize(plant.gap());
+  }
+}
+BENCHMARK(BM_ClosedLoopTenSecondGrasp)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

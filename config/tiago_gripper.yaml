@@ -30,8 +30,8 @@ release_samples: 3       # consecutive new samples below release_threshold for r
 sensor_timeout: 0.1      # s, no new sample for this long: the sensor is stale
 
 # Phase III.
-goal_tolerance: 0.05     # N, |f - f_goal| within it counts as reached
-settle_time: 0.5         # s, within tolerance this long: FINISH succeeds
+goal_tolerance: 0.1      # N, |f - f_goal| within it counts as reached; keep it >= 3 sigma of the sensor noise
+settle_time: 0.3        # s, within tolerance this long: FINISH succeeds
 jacobian_damping: 0.001  # m, damped least squares lambda
 
 # Safety envelope.

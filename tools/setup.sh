@@ -11,10 +11,10 @@ DEBIAN_PACKAGES=(
   build-essential cmake pkg-config
   catkin python3-catkin-pkg
   libeigen3-dev liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev libyaml-cpp-dev
-  coinor-libclp-dev
+  coinor-libclp-dev pybind11-dev
   libgtest-dev googletest libbenchmark-dev
   clang-format
-  python3-venv python3-dev
+  python3-venv python3-dev python3-rosbag
 )
 
 missing=()
@@ -34,11 +34,13 @@ if [ ! -x .venv/bin/python ]; then
   echo "setup: creating .venv from /usr/bin/python3 (with system site packages)"
   /usr/bin/python3 -m venv --system-site-packages .venv
 fi
-stamp=.venv/.requirements-dev.sha
+stamp=.venv/.requirements.sha
 if [ ! -f "$stamp" ] || ! sha256sum --quiet -c "$stamp" 2>/dev/null; then
-  echo "setup: installing pinned Python tools"
-  .venv/bin/pip install -q --disable-pip-version-check -r requirements-dev.txt
-  sha256sum requirements-dev.txt >"$stamp"
+  echo "setup: installing pinned Python packages"
+  .venv/bin/pip install -q --disable-pip-version-check -r requirements.txt -r requirements-dev.txt
+  # The project's own package, editable: the tactile-grasp command and the bindings built below.
+  .venv/bin/pip install -q --disable-pip-version-check --no-deps -e .
+  sha256sum requirements.txt requirements-dev.txt pyproject.toml >"$stamp"
 fi
 
 echo "setup: building (build/)"

@@ -11,8 +11,8 @@
 #include <new>
 #include <thread>
 
+#include "spring_plant.h"
 #include "tactile_grasp_controller/core/grasp_controller.h"
-#include "tactile_grasp_controller/core/spring_gripper_plant.h"
 #include "test_support.h"
 
 namespace {
@@ -78,10 +78,10 @@ TEST(Allocation, UpdateAllocatesNothingOverAHundredThousandCycles) {
   auto p = tgc_test::gripperParameters();
   p.tuning.mode = core::ForceControlMode::kHold;
   core::GraspController controller(p, tgc_test::gripperUrdf(), /*start_worker=*/true);
-  core::SpringGripperConfig config;
+  tgc_test::SpringGripperConfig config;
   config.object_center = 0.006;
   config.noise_std = 0.004;
-  core::SpringGripperPlant plant(config, 0.04);
+  tgc_test::SpringGripperPlant plant(config, 0.04);
 
   Eigen::VectorXd q(2), traj(2), cmd(2);
   std::vector<core::TactileSample> samples(2);

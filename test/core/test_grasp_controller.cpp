@@ -61,7 +61,7 @@ TEST(GraspController, WithoutContactTheCommandIsTheTrajectory) {
 TEST(GraspController, OneFingerTouchesFirstAndStopsWhileTheOtherCloses) {
   auto p = tgc_test::gripperParameters();
   core::GraspController controller(p, tgc_test::gripperUrdf(), false);
-  core::SpringGripperConfig plant;
+  tgc_test::SpringGripperConfig plant;
   plant.object_center = 0.008;  // closer to the left finger
   const auto trace = tgc_test::runGripperLoop(controller, plant, 8.0);
 

@@ -98,7 +98,7 @@ TEST(GraspForceLaw, ConvergesWithoutOvershootWhenStiffnessIsMisestimated) {
   for (const double factor : {0.3, 0.5, 1.0, 2.0, 3.0}) {
     auto p = tgc_test::gripperParameters();
     p.tuning.mode = core::ForceControlMode::kHold;
-    core::SpringGripperConfig plant;
+    tgc_test::SpringGripperConfig plant;
     plant.object_stiffness = 1000.0;
     p.tuning.stiffness = factor * plant.object_stiffness;
     core::GraspController controller(p, tgc_test::gripperUrdf(), false);

@@ -50,9 +50,9 @@ double LoopTrace::first_index_of(std::uint32_t event) const {
   return -1.0;
 }
 
-LoopTrace runGripperLoop(core::GraspController& controller, const core::SpringGripperConfig& config,
+LoopTrace runGripperLoop(core::GraspController& controller, const SpringGripperConfig& config,
                          double duration) {
-  core::SpringGripperPlant plant(config, 0.04);
+  tgc_test::SpringGripperPlant plant(config, 0.04);
   const double dt = 0.001;
   Eigen::VectorXd q(2), traj(2);
   std::vector<core::TactileSample> samples(2);

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "spring_plant.h"
 #include "tactile_grasp_controller/core/grasp_controller.h"
-#include "tactile_grasp_controller/core/spring_gripper_plant.h"
 
 namespace tgc_test {
 
@@ -29,7 +29,7 @@ struct LoopTrace {
   core::GraspOutcome outcome = core::GraspOutcome::kRunning;
   double first_index_of(std::uint32_t event) const;  // time of the first cycle with the event
 };
-LoopTrace runGripperLoop(core::GraspController& controller, const core::SpringGripperConfig& plant,
+LoopTrace runGripperLoop(core::GraspController& controller, const SpringGripperConfig& plant,
                          double duration);
 
 }  // namespace tgc_test

@@ -1,8 +1,10 @@
-"""Shared paths for the Python tests."""
+"""Shared fixtures of the Python tests. The simulations behind the regression guards run once
+per session."""
 
 from pathlib import Path
 
 import pytest
+from tactile_grasp_controller.simulation import experiments
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -10,3 +12,18 @@ ROOT = Path(__file__).resolve().parents[2]
 @pytest.fixture
 def repo_root() -> Path:
     return ROOT
+
+
+@pytest.fixture(scope="session")
+def experiment1():
+    return experiments.run_experiment("experiment1", trials=3)
+
+
+@pytest.fixture(scope="session")
+def experiment2():
+    return experiments.run_experiment("experiment2", trials=3)
+
+
+@pytest.fixture(scope="session")
+def experiment3():
+    return experiments.run_experiment("experiment3", trials=3)

@@ -59,13 +59,13 @@ GraspController::GraspController(const GraspParameters& parameters, const std::s
 
   active_sensor_.assign(n, 0);
   integrate_.assign(n, 1);
-  clamped_chain_.assign(n, 0);
   forces_ = Eigen::VectorXd::Zero(n);
   goals_ = Eigen::VectorXd::Zero(n);
   for (std::size_t s = 0; s < n; ++s) goals_(s) = parameters_.sensors[s].goal_force;
   normals_ = Eigen::MatrixXd::Zero(3, n);
   active_joint_.assign(nj, 0);
   rejoining_.assign(nj, 0);
+  clamp_direction_.assign(nj, 0);
   hold_ = command_ = last_command_ = q_measured_ = Eigen::VectorXd::Zero(nj);
   status_.sensors.resize(n);
   status_.joints.resize(nj);
@@ -92,7 +92,7 @@ void GraspController::start(double now, const Eigen::VectorXd& q_measured) {
   for (std::size_t s = 0; s < detectors_.size(); ++s) law_.resetIntegral(s);
   contact_mask_ = force_control_mask_ = 0;
   std::fill(active_sensor_.begin(), active_sensor_.end(), 0);
-  std::fill(clamped_chain_.begin(), clamped_chain_.end(), 0);
+  std::fill(clamp_direction_.begin(), clamp_direction_.end(), 0);
   std::fill(active_joint_.begin(), active_joint_.end(), 0);
   std::fill(rejoining_.begin(), rejoining_.end(), 0);
   hold_ = q_measured;
@@ -286,13 +286,27 @@ void GraspController::enterForceControl(std::uint64_t mask) {
   refreshJointPhases();
 }
 
+// Anti-windup by clamping: sensor s's integral may not grow while a joint of its chain was cut by
+// a bound on the last cycle in the very direction in which this error would push it.
+bool GraspController::windsUp(std::size_t s) const {
+  const auto rows = kinematics_.jacobian().middleRows<3>(3 * static_cast<Eigen::Index>(s));
+  const double error = goals_(s) - forces_(s);
+  for (int j : kinematics_.chainJoints(s)) {
+    if (clamp_direction_[j] == 0) continue;
+    const double push = rows.col(j).dot(normals_.col(s)) * error;
+    if ((push > 0.0 && clamp_direction_[j] > 0) || (push < 0.0 && clamp_direction_[j] < 0)) {
+      return true;
+    }
+  }
+  return false;
+}
+
 void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajectory) {
   const std::size_t n = detectors_.size();
   const std::size_t nj = status_.joints.size();
   for (std::size_t s = 0; s < n; ++s) {
     active_sensor_[s] = has(force_control_mask_, s) && !status_.sensors[s].stale;
-    // Anti-windup: no integration while the chain was clamped on the last cycle.
-    integrate_[s] = !clamped_chain_[s];
+    integrate_[s] = !windsUp(s);
     status_.sensors[s].phase = has(force_control_mask_, s) ? Phase::kForceControl
                                : has(contact_mask_, s)     ? Phase::kContact
                                                            : Phase::kTrajectory;
@@ -358,24 +372,24 @@ void GraspController::applyEnvelope(double dt) {
     }
   }
 
-  std::fill(clamped_chain_.begin(), clamped_chain_.end(), 0);
   for (std::size_t j = 0; j < nj; ++j) {
     auto& joint = status_.joints[j];
     // Phase II commands a measured (or already commanded) position and needs no bound.
     const bool bounded =
         joint.phase == Phase::kForceControl || (joint.phase == Phase::kTrajectory && rejoining_[j]);
     if (!bounded || joint.frozen) continue;
-    double value = command_(j);
+    const double wanted = command_(j);
     const double previous = last_command_(j);
-    value =
-        std::clamp(value, previous - parameters_.max_delta_q, previous + parameters_.max_delta_q);
     const JointLimits& limits = kinematics_.limits(j);
+    double value =
+        std::clamp(wanted, previous - parameters_.max_delta_q, previous + parameters_.max_delta_q);
     value = std::clamp(value, limits.lower, limits.upper);
-    if (value != command_(j)) {
-      if (joint.phase == Phase::kForceControl) {
-        for (int s : joint_sensors_[j]) clamped_chain_[s] = 1;
-      }
-    } else if (joint.phase == Phase::kTrajectory) {
+    // Remember which way the bound cut the command, for the next cycle's anti-windup.
+    clamp_direction_[j] = joint.phase != Phase::kForceControl ? 0
+                          : value < wanted                    ? 1
+                          : value > wanted                    ? -1
+                                                              : 0;
+    if (value == wanted && joint.phase == Phase::kTrajectory) {
       rejoining_[j] = 0;  // caught up with the trajectory: plain phase I again
     }
     command_(j) = value;

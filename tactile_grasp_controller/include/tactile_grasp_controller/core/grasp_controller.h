@@ -21,7 +21,8 @@
 //
 // Safety envelope: goals are clamped to [0, max_force]; a force above max_force moves the
 // chain back along -n at backoff_speed; URDF joint limits and max_delta_q bound the command in
-// II and III (and the integral stops growing while they clamp); a stale or NaN sensor freezes
+// III, and an integral stops growing while a bound cuts the command in the direction it pushes
+// (anti-windup by clamping); a stale or NaN sensor freezes
 // its chain at its last command; a non-finite joint position freezes every joint.
 //
 // Real time: update() and every setter marked so allocate nothing, lock nothing and log
@@ -125,6 +126,7 @@ class GraspController {
   void computeCommands(double dt, const Eigen::VectorXd& q_trajectory);
   void applyEnvelope(double dt);
   void updateOutcome(double dt);
+  bool windsUp(std::size_t sensor) const;
   void refreshJointPhases();
 
   GraspParameters parameters_;
@@ -139,13 +141,14 @@ class GraspController {
   // Per sensor.
   std::uint64_t contact_mask_ = 0;
   std::uint64_t force_control_mask_ = 0;
-  std::vector<std::uint8_t> active_sensor_, integrate_, clamped_chain_;
+  std::vector<std::uint8_t> active_sensor_, integrate_;
   Eigen::VectorXd forces_, goals_;
   Eigen::MatrixXd normals_;
   std::array<Contact, AsyncForceClosure::kMaxContacts> contacts_{};
 
   // Per joint.
   std::vector<std::uint8_t> active_joint_, rejoining_;
+  std::vector<std::int8_t> clamp_direction_;  // +1 / -1: a bound cut the command up / down
   Eigen::VectorXd hold_, command_, last_command_, q_measured_;
 
   // Force closure bookkeeping.

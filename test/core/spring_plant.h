@@ -1,6 +1,8 @@
-// A small parallel-jaw gripper plant for the scripted demo and the core's tests: two
-// prismatic fingers driven by first-order position servos, a fixed elastic object between
-// them, and fingertip load cells sampled slowly, late and noisily. Allocation-free per step.
+// The ideal spring plant of the control-law tests: two prismatic fingers driven by first-order
+// position servos, a fixed elastic object between them, and fingertip load cells sampled slowly,
+// late and noisily. Deliberately simpler than core/gripper_plant.h, so that the law's own
+// properties (convergence, overshoot) are tested apart from the gripper's dynamics.
+// Allocation-free per step.
 #pragma once
 
 #include <array>
@@ -9,7 +11,9 @@
 
 #include "tactile_grasp_controller/core/contact_detector.h"
 
-namespace tactile_grasp_controller::core {
+namespace tgc_test {
+
+using tactile_grasp_controller::core::TactileSample;
 
 struct SpringGripperConfig {
   double servo_bandwidth = 6.283;  // rad/s, first-order servo pole (1 Hz)
@@ -51,4 +55,4 @@ class SpringGripperPlant {
   std::normal_distribution<double> noise_{0.0, 1.0};
 };
 
-}  // namespace tactile_grasp_controller::core
+}  // namespace tgc_test

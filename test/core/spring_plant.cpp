@@ -1,9 +1,9 @@
-#include "tactile_grasp_controller/core/spring_gripper_plant.h"
+#include "spring_plant.h"
 
 #include <algorithm>
 #include <cmath>
 
-namespace tactile_grasp_controller::core {
+namespace tgc_test {
 
 SpringGripperPlant::SpringGripperPlant(const SpringGripperConfig& config, double q0)
     : config_(config), q_{q0, q0}, rng_(config.seed) {}
@@ -44,4 +44,4 @@ void SpringGripperPlant::step(double now, double dt, double command_left, double
   }
 }
 
-}  // namespace tactile_grasp_controller::core
+}  // namespace tgc_test

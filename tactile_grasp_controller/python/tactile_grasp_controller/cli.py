@@ -1,0 +1,100 @@
+"""`tactile-grasp`: the project's command line. Each subcommand only parses and forwards."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from tqdm import tqdm
+
+from tactile_grasp_controller.simulation import experiments, report
+from tactile_grasp_controller.simulation.bag_writer import write_bag
+from tactile_grasp_controller.simulation.grasp import GraspSetup, run_grasp
+from tactile_grasp_controller.simulation.objects import OBJECTS
+
+
+def _simulate_experiments(names: list[str], out: Path, trials: int, bags: bool) -> Path:
+    total = sum(experiments.count_trials(n, trials) for n in names)
+    results = {}
+    with tqdm(total=total, desc="simulated grasps", unit="grasp", file=sys.stderr) as bar:
+        for name in names:
+            bar.set_postfix_str(name)
+            results[name] = experiments.run_experiment(name, trials, lambda _: bar.update(1))
+    if bags:
+        trials_all = [t for r in results.values() for t in r.trials]
+        for trial in tqdm(trials_all, desc="writing bags", unit="bag", file=sys.stderr):
+            write_bag(trial.run, out / "bags" / f"{trial.name.replace('/', '_')}.bag")
+    return report.write_report(results, out)
+
+
+def _simulate_grasp(args) -> Path:
+    setup = GraspSetup(
+        OBJECTS[args.object],
+        controller=args.controller,
+        offset=args.offset,
+        goal_force=args.goal,
+        mode=args.mode,
+        kp=args.kp,
+        ki=args.ki,
+        stiffness=args.stiffness,
+        duration=args.duration,
+        seed=args.seed,
+    )
+    run = run_grasp(setup)
+    name = f"grasp_{args.object}_{args.controller}_seed{args.seed}"
+    bag = write_bag(run, args.out / "bags" / f"{name}.bag")
+    figure = report.figure_grasp({args.controller: run}, args.out / f"{name}.png", name)
+    print(
+        f"object moved {run.displacement * 1e3:+.1f} mm; held diameter "
+        f"{run.gap_at_end * 1e3:.1f} mm; final forces {run.force[-1, 0]:.2f} / "
+        f"{run.force[-1, 1]:.2f} N"
+    )
+    print(f"bag: {bag}\nfigure: {figure}")
+    return figure
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="tactile-grasp", description=__doc__)
+    commands = parser.add_subparsers(dest="command", required=True)
+    simulate = commands.add_parser("simulate", help="grasps on the simulated TIAGo gripper")
+    what = simulate.add_subparsers(dest="what", required=True)
+    for name in (*experiments.EXPERIMENTS, "all"):
+        p = what.add_parser(name, help=f"run {name} and write its report")
+        p.add_argument("--out", type=Path, default=Path("out") / name, help="output folder")
+        p.add_argument("--trials", type=int, default=3, help="trials per condition")
+        p.add_argument("--no-bags", action="store_true", help="do not write a bag per run")
+    g = what.add_parser("grasp", help="one grasp, its bag and its figure")
+    g.add_argument("--object", choices=sorted(OBJECTS), default="tape_roll")
+    g.add_argument("--controller", choices=("tactile", "baseline"), default="tactile")
+    g.add_argument("--offset", type=float, default=0.0, help="m, towards the left finger")
+    g.add_argument("--goal", type=float, default=experiments.GOAL_FORCE, help="N per finger")
+    g.add_argument("--mode", choices=("finish", "hold"), default="finish")
+    g.add_argument("--kp", type=float, default=None)
+    g.add_argument("--ki", type=float, default=None, help="1/s")
+    g.add_argument("--stiffness", type=float, default=None, help="N/m; default: the object's")
+    g.add_argument("--duration", type=float, default=experiments.GRASP_DURATION, help="s")
+    g.add_argument("--seed", type=int, default=1)
+    g.add_argument("--out", type=Path, default=Path("out") / "grasp")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    start = time.monotonic()
+    try:
+        if args.what == "grasp":
+            _simulate_grasp(args)
+        else:
+            names = list(experiments.EXPERIMENTS) if args.what == "all" else [args.what]
+            path = _simulate_experiments(names, args.out, args.trials, not args.no_bags)
+            print(f"report: {path} ({time.monotonic() - start:.0f} s)")
+    except ValueError as error:  # invalid parameters, plant settings or options
+        print(f"tactile-grasp: error: {error}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,224 @@
+"""One simulated grasp: the controller core (or the open-loop baseline) closing the simulated
+TIAGo gripper on an object, recorded at the control rate."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tactile_grasp_controller import _core, resources
+from tactile_grasp_controller.simulation.objects import ObjectSpec
+
+CONTROL_DT = 0.001  # s, the 1 kHz loop of ros_control
+CONTROLLERS = ("tactile", "baseline")
+
+
+@dataclass
+class GraspSetup:
+    """What to grasp and how. Forces in N, lengths in m, times in s."""
+
+    object: ObjectSpec | None
+    controller: str = "tactile"  # "tactile" or "baseline" (the trajectory alone, as plain JTC)
+    offset: float = 0.0  # object centre, + towards the left finger
+    goal_force: float = 2.0
+    mode: str = "finish"  # "finish" or "hold"
+    kp: float | None = None  # None: the configuration's value
+    ki: float | None = None
+    stiffness: float | None = None  # controller k; None: the object's
+    duration: float = 8.0
+    close_time: float = 2.0  # the trajectory closes from q_open to 0 in this time
+    q_open: float = 0.044
+    seed: int = 1
+    goal_schedule: list[tuple[float, float]] = field(default_factory=list)  # (time, goal)
+    disturbances: list[tuple[float, float, float]] = field(default_factory=list)  # (t0, t1, N)
+    plant: _core.PlantConfig | None = None  # None: defaults with the object and seed
+
+    def validate(self) -> None:
+        if self.controller not in CONTROLLERS:
+            raise ValueError(f"controller '{self.controller}' is not one of {CONTROLLERS}")
+        if self.mode not in ("finish", "hold"):
+            raise ValueError(f"mode '{self.mode}' is not one of ('finish', 'hold')")
+        for name in ("duration", "close_time"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0 s")
+
+
+@dataclass
+class GraspRun:
+    """The recorded grasp. Arrays have one row per control cycle; 2 columns are left, right."""
+
+    setup: GraspSetup
+    time: np.ndarray
+    position: np.ndarray  # m, measured joint positions
+    command: np.ndarray  # m, joint commands sent to the servos
+    trajectory: np.ndarray  # m, what the trajectory asked for
+    force: np.ndarray  # N, true contact forces
+    measured_force: np.ndarray  # N, latest published load-cell values
+    sample_stamp: np.ndarray  # s, their acquisition stamps
+    goal: np.ndarray  # N, per sensor goal (nan for the baseline)
+    sensor_phase: np.ndarray  # 1, 2, 3 per sensor (0 for the baseline)
+    joint_phase: np.ndarray
+    contact: np.ndarray  # bool per sensor
+    delta: np.ndarray  # m, J^+ u per joint
+    closure: np.ndarray  # bool: force closure found
+    closure_margin: np.ndarray
+    outcome: np.ndarray  # 0 running, 1 succeeded
+    events: np.ndarray  # event bits per cycle
+    object_position: np.ndarray  # m
+    effort: np.ndarray  # N, servo effort per finger
+    external_force: np.ndarray  # N, on the object
+    rest_diameter: float = 0.0  # m, after release
+    gap_at_end: float = 0.0  # m, between the fingertips at the end
+
+    @property
+    def displacement(self) -> float:
+        """m, how far the object was moved (final minus initial centre)."""
+        return float(self.object_position[-1] - self.object_position[0])
+
+
+def trajectory_at(t: float, setup: GraspSetup) -> float:
+    """Closing trajectory: smooth (cosine) from q_open to 0 in close_time, as a spline would."""
+    s = min(max(t / setup.close_time, 0.0), 1.0)
+    return setup.q_open * 0.5 * (1.0 + np.cos(np.pi * s))
+
+
+def make_parameters(setup: GraspSetup) -> _core.GraspParameters:
+    parameters = _core.parameters_from_yaml_file(str(resources.gripper_config()))
+    tuning = parameters.tuning
+    if setup.kp is not None:
+        tuning.kp = setup.kp
+    if setup.ki is not None:
+        tuning.ki = setup.ki
+    if setup.stiffness is not None:
+        tuning.stiffness = setup.stiffness
+    elif setup.object is not None:
+        tuning.stiffness = setup.object.stiffness
+    tuning.mode = (
+        _core.ForceControlMode.HOLD if setup.mode == "hold" else (_core.ForceControlMode.FINISH)
+    )
+    parameters.tuning = tuning
+    sensors = parameters.sensors
+    for sensor in sensors:
+        sensor.goal_force = setup.goal_force
+    parameters.sensors = sensors
+    errors = _core.validate(parameters)
+    if errors:
+        raise ValueError("; ".join(f"{f}: {m}" for f, m in errors))
+    return parameters
+
+
+def make_plant_config(setup: GraspSetup) -> _core.PlantConfig:
+    config = setup.plant if setup.plant is not None else _core.PlantConfig()
+    config.seed = setup.seed
+    if setup.object is None:
+        config.with_object = False
+    else:
+        config.object = setup.object.config(setup.offset)
+    return config
+
+
+def _value_at(schedule: list[tuple[float, float]], t: float, default: float) -> float:
+    value = default
+    for start, v in schedule:
+        if t >= start:
+            value = v
+    return value
+
+
+def run_grasp(setup: GraspSetup) -> GraspRun:
+    """Runs the grasp; deterministic for a given setup (seeded noise, synthetic time)."""
+    setup.validate()
+    plant = _core.GripperPlant(make_plant_config(setup), setup.q_open, setup.q_open)
+    tactile = setup.controller == "tactile"
+    controller = None
+    if tactile:
+        urdf = resources.gripper_urdf().read_text()
+        controller = _core.GraspController(make_parameters(setup), urdf, start_worker=False)
+        controller.start(0.0, [plant.position(0), plant.position(1)])
+
+    n = round(setup.duration / CONTROL_DT)
+    rec = {
+        name: np.zeros((n, 2))
+        for name in (
+            "position",
+            "command",
+            "trajectory",
+            "force",
+            "measured_force",
+            "sample_stamp",
+            "goal",
+            "delta",
+            "effort",
+        )
+    }
+    phases = np.zeros((n, 2), dtype=np.uint8)
+    joint_phases = np.zeros((n, 2), dtype=np.uint8)
+    contact = np.zeros((n, 2), dtype=bool)
+    closure = np.zeros(n, dtype=bool)
+    margin = np.zeros(n)
+    outcome = np.zeros(n, dtype=np.uint8)
+    events = np.zeros(n, dtype=np.uint32)
+    object_position = np.zeros(n)
+    external = np.zeros(n)
+    time = np.arange(n) * CONTROL_DT
+    current_goal = setup.goal_force
+
+    for i in range(n):
+        t = time[i]
+        q = [plant.position(0), plant.position(1)]
+        traj = trajectory_at(t, setup)
+        push = sum(f for t0, t1, f in setup.disturbances if t0 <= t < t1)
+        plant.set_external_force(push)
+        samples = [plant.sample(0), plant.sample(1)]
+        if controller is not None:
+            goal = _value_at(setup.goal_schedule, t, setup.goal_force)
+            if goal != current_goal:
+                controller.set_goal_force(0, goal)
+                controller.set_goal_force(1, goal)
+                current_goal = goal
+            cmd = controller.update(t, CONTROL_DT, q, [traj, traj], samples)
+            controller.process_pending_closure()
+            status = controller.status
+            for f in range(2):
+                s = status.sensors[f]
+                j = status.joints[f]
+                rec["goal"][i, f] = s.goal
+                rec["delta"][i, f] = j.delta
+                phases[i, f] = int(s.phase)
+                joint_phases[i, f] = int(j.phase)
+                contact[i, f] = s.contact
+            closure[i] = status.closure.force_closure
+            margin[i] = status.closure.margin
+            outcome[i] = int(status.outcome)
+            events[i] = status.events
+        else:
+            cmd = [traj, traj]
+            rec["goal"][i, :] = np.nan
+        rec["position"][i] = q
+        rec["command"][i] = cmd
+        rec["trajectory"][i] = traj
+        rec["measured_force"][i] = [samples[0].force, samples[1].force]
+        rec["sample_stamp"][i] = [samples[0].stamp, samples[1].stamp]
+        plant.step(CONTROL_DT, cmd[0], cmd[1])
+        rec["force"][i] = [plant.contact_force(0), plant.contact_force(1)]
+        rec["effort"][i] = [plant.effort(0), plant.effort(1)]
+        object_position[i] = plant.object_position
+        external[i] = push
+
+    return GraspRun(
+        setup=setup,
+        time=time,
+        sensor_phase=phases,
+        joint_phase=joint_phases,
+        contact=contact,
+        closure=closure,
+        closure_margin=margin,
+        outcome=outcome,
+        events=events,
+        object_position=object_position,
+        external_force=external,
+        rest_diameter=plant.rest_diameter,
+        gap_at_end=plant.gap,
+        **rec,
+    )

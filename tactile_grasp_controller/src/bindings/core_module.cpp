@@ -1,0 +1,272 @@
+// pybind11 bindings of the core: parameters, the grasp controller and the simulated gripper, so
+// that Python drives exactly the C++ code the robot runs. Vectors cross as Python lists
+// (pybind11/stl.h); the module does not depend on numpy's C API.
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "tactile_grasp_controller/core/grasp_controller.h"
+#include "tactile_grasp_controller/core/gripper_plant.h"
+
+namespace py = pybind11;
+using namespace tactile_grasp_controller::core;
+
+namespace {
+
+Eigen::VectorXd toEigen(const std::vector<double>& values) {
+  return Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+}
+
+std::vector<double> toList(const Eigen::VectorXd& values) {
+  return {values.data(), values.data() + values.size()};
+}
+
+// The controller together with the vectors it needs, so update() takes plain lists.
+class PyGraspController {
+ public:
+  PyGraspController(const GraspParameters& parameters, const std::string& urdf, bool start_worker)
+      : controller_(parameters, urdf, start_worker),
+        q_(static_cast<Eigen::Index>(parameters.joints.size())),
+        trajectory_(q_.size()) {}
+
+  void start(double now, const std::vector<double>& q) {
+    checkSize(q, "q_measured");
+    controller_.start(now, toEigen(q));
+  }
+  std::vector<double> update(double now, double dt, const std::vector<double>& q,
+                             const std::vector<double>& trajectory,
+                             const std::vector<TactileSample>& samples) {
+    checkSize(q, "q_measured");
+    checkSize(trajectory, "q_trajectory");
+    q_ = toEigen(q);
+    trajectory_ = toEigen(trajectory);
+    return toList(controller_.update(now, dt, q_, trajectory_, samples));
+  }
+  GraspController& controller() { return controller_; }
+
+ private:
+  void checkSize(const std::vector<double>& v, const char* name) const {
+    if (v.size() != static_cast<std::size_t>(q_.size())) {
+      throw py::value_error(std::string(name) + " must have one value per controlled joint (" +
+                            std::to_string(q_.size()) + ")");
+    }
+  }
+  GraspController controller_;
+  Eigen::VectorXd q_, trajectory_;
+};
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "The middleware-agnostic core of tactile_grasp_controller.";
+
+  py::enum_<Phase>(m, "Phase")
+      .value("TRAJECTORY", Phase::kTrajectory)
+      .value("CONTACT", Phase::kContact)
+      .value("FORCE_CONTROL", Phase::kForceControl);
+  py::enum_<ForceControlMode>(m, "ForceControlMode")
+      .value("HOLD", ForceControlMode::kHold)
+      .value("FINISH", ForceControlMode::kFinish);
+  py::enum_<ClosurePredicate>(m, "ClosurePredicate")
+      .value("GEOMETRIC", ClosurePredicate::kGeometric)
+      .value("ALL_SENSORS", ClosurePredicate::kAllSensors)
+      .value("SUBSETS", ClosurePredicate::kSubsets);
+  py::enum_<GraspOutcome>(m, "GraspOutcome")
+      .value("RUNNING", GraspOutcome::kRunning)
+      .value("SUCCEEDED", GraspOutcome::kSucceeded);
+  m.attr("EVENT_CONTACT") = static_cast<std::uint32_t>(kEventContact);
+  m.attr("EVENT_CONTACT_LOST") = static_cast<std::uint32_t>(kEventContactLost);
+  m.attr("EVENT_FORCE_CLOSURE") = static_cast<std::uint32_t>(kEventForceClosure);
+  m.attr("EVENT_CLOSURE_BROKEN") = static_cast<std::uint32_t>(kEventClosureBroken);
+  m.attr("EVENT_GOAL_REACHED") = static_cast<std::uint32_t>(kEventGoalReached);
+  m.attr("EVENT_SENSOR_STALE") = static_cast<std::uint32_t>(kEventSensorStale);
+  m.attr("EVENT_OVERLOAD") = static_cast<std::uint32_t>(kEventOverload);
+
+  py::register_exception<InvalidParameters>(m, "InvalidParameters", PyExc_ValueError);
+  py::register_exception<KinematicsError>(m, "KinematicsError", PyExc_ValueError);
+  py::register_exception<InvalidPlantConfig>(m, "InvalidPlantConfig", PyExc_ValueError);
+
+  py::class_<TactileSample>(m, "TactileSample")
+      .def(py::init<>())
+      .def(py::init([](double force, double stamp) {
+             return TactileSample{force, stamp};
+           }),
+           py::arg("force"), py::arg("stamp"))
+      .def_readwrite("force", &TactileSample::force)
+      .def_readwrite("stamp", &TactileSample::stamp);
+
+  py::class_<ForceControlTuning>(m, "ForceControlTuning")
+      .def(py::init<>())
+      .def_readwrite("kp", &ForceControlTuning::kp)
+      .def_readwrite("ki", &ForceControlTuning::ki)
+      .def_readwrite("stiffness", &ForceControlTuning::stiffness)
+      .def_readwrite("noise_threshold", &ForceControlTuning::noise_threshold)
+      .def_readwrite("mode", &ForceControlTuning::mode);
+
+  py::class_<SensorParameters>(m, "SensorParameters")
+      .def(py::init<>())
+      .def_readwrite("name", &SensorParameters::name)
+      .def_readwrite("frame", &SensorParameters::frame)
+      .def_readwrite("goal_force", &SensorParameters::goal_force)
+      .def_readwrite("max_force", &SensorParameters::max_force)
+      .def_property(
+          "normal_axis",
+          [](const SensorParameters& s) {
+            return std::vector<double>{s.normal_axis.x(), s.normal_axis.y(), s.normal_axis.z()};
+          },
+          [](SensorParameters& s, const std::vector<double>& v) {
+            if (v.size() != 3) throw py::value_error("normal_axis needs three components");
+            s.normal_axis = Eigen::Vector3d(v[0], v[1], v[2]);
+          });
+
+  py::class_<GraspParameters>(m, "GraspParameters")
+      .def(py::init<>())
+      .def_readwrite("base_link", &GraspParameters::base_link)
+      .def_readwrite("joints", &GraspParameters::joints)
+      .def_readwrite("sensors", &GraspParameters::sensors)
+      .def_readwrite("tuning", &GraspParameters::tuning)
+      .def_readwrite("release_threshold", &GraspParameters::release_threshold)
+      .def_readwrite("contact_samples", &GraspParameters::contact_samples)
+      .def_readwrite("release_samples", &GraspParameters::release_samples)
+      .def_readwrite("sensor_timeout", &GraspParameters::sensor_timeout)
+      .def_readwrite("goal_tolerance", &GraspParameters::goal_tolerance)
+      .def_readwrite("settle_time", &GraspParameters::settle_time)
+      .def_readwrite("jacobian_damping", &GraspParameters::jacobian_damping)
+      .def_readwrite("max_delta_q", &GraspParameters::max_delta_q)
+      .def_readwrite("backoff_speed", &GraspParameters::backoff_speed)
+      .def_readwrite("closure_predicate", &GraspParameters::closure_predicate)
+      .def_readwrite("closure_subsets", &GraspParameters::closure_subsets)
+      .def_readwrite("friction_coefficient", &GraspParameters::friction_coefficient)
+      .def_readwrite("torsion_coefficient", &GraspParameters::torsion_coefficient)
+      .def_readwrite("friction_cone_edges", &GraspParameters::friction_cone_edges);
+
+  m.def("parameters_from_yaml", &parametersFromYaml, py::arg("yaml_text"));
+  m.def("parameters_from_yaml_file", &parametersFromYamlFile, py::arg("path"));
+  m.def(
+      "validate",
+      [](const GraspParameters& p) {
+        std::vector<std::pair<std::string, std::string>> out;
+        for (const auto& e : validate(p)) out.emplace_back(e.field, e.message);
+        return out;
+      },
+      "Every error of a parameter set as (field, message) pairs.");
+
+  py::class_<SensorStatus>(m, "SensorStatus")
+      .def_readonly("phase", &SensorStatus::phase)
+      .def_readonly("contact", &SensorStatus::contact)
+      .def_readonly("stale", &SensorStatus::stale)
+      .def_readonly("overload", &SensorStatus::overload)
+      .def_readonly("force", &SensorStatus::force)
+      .def_readonly("goal", &SensorStatus::goal)
+      .def_readonly("error", &SensorStatus::error);
+  py::class_<JointStatus>(m, "JointStatus")
+      .def_readonly("phase", &JointStatus::phase)
+      .def_readonly("frozen", &JointStatus::frozen)
+      .def_readonly("command", &JointStatus::command)
+      .def_readonly("delta", &JointStatus::delta);
+  py::class_<ForceClosureResult>(m, "ForceClosureResult")
+      .def_readonly("force_closure", &ForceClosureResult::force_closure)
+      .def_readonly("surjective", &ForceClosureResult::surjective)
+      .def_readonly("rank", &ForceClosureResult::rank)
+      .def_readonly("margin", &ForceClosureResult::margin);
+  py::class_<GraspStatus>(m, "GraspStatus")
+      .def_readonly("sensors", &GraspStatus::sensors)
+      .def_readonly("joints", &GraspStatus::joints)
+      .def_readonly("closure", &GraspStatus::closure)
+      .def_readonly("closure_pending", &GraspStatus::closure_pending)
+      .def_readonly("outcome", &GraspStatus::outcome)
+      .def_readonly("events", &GraspStatus::events)
+      .def_readonly("joint_state_invalid", &GraspStatus::joint_state_invalid);
+
+  py::class_<PyGraspController>(m, "GraspController")
+      .def(py::init<const GraspParameters&, const std::string&, bool>(), py::arg("parameters"),
+           py::arg("urdf"), py::arg("start_worker") = false)
+      .def("start", &PyGraspController::start, py::arg("now"), py::arg("q_measured"))
+      .def("update", &PyGraspController::update, py::arg("now"), py::arg("dt"),
+           py::arg("q_measured"), py::arg("q_trajectory"), py::arg("samples"))
+      .def(
+          "process_pending_closure",
+          [](PyGraspController& c) { return c.controller().forceClosure().processPending(); },
+          "Solve a pending force-closure request now (simulation: an idle worker).")
+      .def(
+          "set_tuning",
+          [](PyGraspController& c, const ForceControlTuning& t) {
+            const auto errors = validate(t);
+            if (!errors.empty()) throw InvalidParameters(errors);
+            c.controller().setTuning(t);
+          },
+          py::arg("tuning"))
+      .def(
+          "set_goal_force",
+          [](PyGraspController& c, std::size_t sensor, double goal) {
+            const auto& sensors = c.controller().parameters().sensors;
+            if (sensor >= sensors.size()) throw py::index_error("no such sensor");
+            const auto errors = validateGoalForce(sensors[sensor], goal);
+            if (!errors.empty()) throw InvalidParameters(errors);
+            c.controller().setGoalForce(sensor, goal);
+          },
+          py::arg("sensor"), py::arg("goal"))
+      .def_property_readonly("tuning", [](PyGraspController& c) { return c.controller().tuning(); })
+      .def_property_readonly(
+          "status", [](PyGraspController& c) { return c.controller().status(); },
+          "A copy of the last cycle's status.");
+
+  py::class_<FingerServoConfig>(m, "FingerServoConfig")
+      .def(py::init<>())
+      .def_readwrite("stiffness", &FingerServoConfig::stiffness)
+      .def_readwrite("damping_ratio", &FingerServoConfig::damping_ratio)
+      .def_readwrite("finger_mass", &FingerServoConfig::finger_mass)
+      .def_readwrite("max_velocity", &FingerServoConfig::max_velocity)
+      .def_readwrite("max_effort", &FingerServoConfig::max_effort)
+      .def_readwrite("continuous_effort", &FingerServoConfig::continuous_effort)
+      .def_readwrite("overload_time", &FingerServoConfig::overload_time)
+      .def_readwrite("protection_time_constant", &FingerServoConfig::protection_time_constant)
+      .def_readwrite("lower_limit", &FingerServoConfig::lower_limit)
+      .def_readwrite("upper_limit", &FingerServoConfig::upper_limit);
+  py::class_<LoadCellConfig>(m, "LoadCellConfig")
+      .def(py::init<>())
+      .def_readwrite("rate", &LoadCellConfig::rate)
+      .def_readwrite("latency", &LoadCellConfig::latency)
+      .def_readwrite("noise_std", &LoadCellConfig::noise_std)
+      .def_readwrite("bias_error", &LoadCellConfig::bias_error)
+      .def_readwrite("quantum", &LoadCellConfig::quantum);
+  py::class_<ObjectConfig>(m, "ObjectConfig")
+      .def(py::init<>())
+      .def_readwrite("mass", &ObjectConfig::mass)
+      .def_readwrite("diameter", &ObjectConfig::diameter)
+      .def_readwrite("stiffness", &ObjectConfig::stiffness)
+      .def_readwrite("damping", &ObjectConfig::damping)
+      .def_readwrite("elastic_limit", &ObjectConfig::elastic_limit)
+      .def_readwrite("hardening", &ObjectConfig::hardening)
+      .def_readwrite("static_friction", &ObjectConfig::static_friction)
+      .def_readwrite("kinetic_friction", &ObjectConfig::kinetic_friction)
+      .def_readwrite("offset", &ObjectConfig::offset);
+  py::class_<PlantConfig>(m, "PlantConfig")
+      .def(py::init<>())
+      .def_readwrite("servo", &PlantConfig::servo)
+      .def_readwrite("load_cell", &PlantConfig::load_cell)
+      .def_readwrite("object", &PlantConfig::object)
+      .def_readwrite("with_object", &PlantConfig::with_object)
+      .def_readwrite("finger_offset", &PlantConfig::finger_offset)
+      .def_readwrite("physics_dt", &PlantConfig::physics_dt)
+      .def_readwrite("gravity", &PlantConfig::gravity)
+      .def_readwrite("seed", &PlantConfig::seed);
+
+  py::class_<GripperPlant>(m, "GripperPlant")
+      .def(py::init<const PlantConfig&, double, double>(), py::arg("config"), py::arg("q0_left"),
+           py::arg("q0_right"))
+      .def("step", &GripperPlant::step, py::arg("dt"), py::arg("command_left"),
+           py::arg("command_right"))
+      .def("set_external_force", &GripperPlant::setExternalForce, py::arg("force"))
+      .def_property_readonly("time", &GripperPlant::time)
+      .def("position", &GripperPlant::position, py::arg("finger"))
+      .def("velocity", &GripperPlant::velocity, py::arg("finger"))
+      .def("effort", &GripperPlant::effort, py::arg("finger"))
+      .def("effort_limit", &GripperPlant::effortLimit, py::arg("finger"))
+      .def("contact_force", &GripperPlant::contactForce, py::arg("finger"))
+      .def("sample", &GripperPlant::sample, py::arg("finger"))
+      .def_property_readonly("object_position", &GripperPlant::objectPosition)
+      .def_property_readonly("object_displacement", &GripperPlant::objectDisplacement)
+      .def_property_readonly("plastic_deformation", &GripperPlant::plasticDeformation)
+      .def_property_readonly("rest_diameter", &GripperPlant::restDiameter)
+      .def_property_readonly("gap", &GripperPlant::gap);
+}
