@@ -6,7 +6,7 @@ SHELL := /bin/bash
 export PATH := /usr/bin:$(PATH)
 VENV := .venv/bin
 CXX_SOURCES = $(shell git ls-files '*.cpp' '*.h' 2>/dev/null || find tactile_grasp_controller test benchmark -name '*.cpp' -o -name '*.h')
-PY_SOURCES = tactile_grasp_controller/python tactile_labjack_driver test tools
+PY_SOURCES = tactile_grasp_controller/python tactile_labjack_driver test tools benchmark
 
 .PHONY: setup demo test lint format bench clean
 
@@ -31,6 +31,7 @@ format:
 bench: setup
 	@build/devel/lib/tactile_grasp_controller/core_benchmark --benchmark_repetitions=5 \
 	  --benchmark_report_aggregates_only=true
+	@$(VENV)/python benchmark/simulation_benchmark.py
 
 clean:
 	rm -rf build

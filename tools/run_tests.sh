@@ -22,7 +22,7 @@ run_check() {  # name, command...: a lint check counted as one test
 }
 
 mapfile -t cxx_sources < <(git ls-files '*.cpp' '*.h')
-python_dirs=(tactile_grasp_controller/python tactile_labjack_driver test tools)
+python_dirs=(tactile_grasp_controller/python tactile_labjack_driver test tools benchmark)
 run_check clang-format clang-format --dry-run -Werror "${cxx_sources[@]}"
 run_check ruff-check .venv/bin/ruff check "${python_dirs[@]}"
 run_check ruff-format .venv/bin/ruff format --check "${python_dirs[@]}"
