@@ -8,7 +8,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
 
-find_package(catkin REQUIRED)
+find_package(catkin REQUIRED COMPONENTS message_generation std_msgs)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(orocos_kdl REQUIRED)
 # kdl_parser's CMake config drags in urdf, pluginlib and ament; the library and its header are
@@ -41,9 +41,17 @@ else()
   file(WRITE ${CMAKE_BINARY_DIR}/ros_control_status.txt "missing: ${_missing}\n")
 endif()
 
+# The messages of the robot, the driver and the simulation, defined once (the Python bag writer
+# reads the same files), and the controller's services.
+add_message_files(DIRECTORY msg FILES GraspState.msg SimulatedObject.msg TactileForces.msg)
+add_service_files(DIRECTORY srv FILES SetGains.srv SetMode.srv SetNoiseThreshold.srv
+                  SetStiffness.srv SetTargetForce.srv)
+generate_messages(DEPENDENCIES std_msgs)
+
 catkin_package(
   INCLUDE_DIRS tactile_grasp_controller/include
   LIBRARIES tactile_grasp_core
+  CATKIN_DEPENDS message_runtime std_msgs
 )
 
 # ---- Core: middleware-agnostic, no ROS headers -------------------------------------------
@@ -66,7 +74,27 @@ target_link_libraries(tactile_grasp_core PUBLIC
   PkgConfig::CLP yaml-cpp pthread)
 set_target_properties(tactile_grasp_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# ---- The ros_control plugin (only with ros_control) --------------------------------------
+if(TGC_HAVE_ROS_CONTROL)
+  find_package(catkin REQUIRED COMPONENTS roscpp pluginlib actionlib controller_interface
+               hardware_interface joint_trajectory_controller realtime_tools control_msgs
+               trajectory_msgs controller_manager)
+  add_library(tactile_grasp_controller_plugin
+    tactile_grasp_controller/src/ros/parameter_loading.cpp
+    tactile_grasp_controller/src/ros/tactile_grasp_controller.cpp)
+  target_include_directories(tactile_grasp_controller_plugin PUBLIC ${catkin_INCLUDE_DIRS}
+    ${CATKIN_DEVEL_PREFIX}/include)
+  target_link_libraries(tactile_grasp_controller_plugin tactile_grasp_core ${catkin_LIBRARIES})
+  add_dependencies(tactile_grasp_controller_plugin ${PROJECT_NAME}_generate_messages_cpp)
+  set_target_properties(tactile_grasp_controller_plugin PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib)
+endif()
+
 # ---- Python bindings: tactile_grasp_controller._core, next to the package's Python sources --
+# Debian's interpreter, with its headers; pybind11 then uses CMake's FindPython3 whether or not a
+# dependency looked for Python3 before.
+set(Python3_EXECUTABLE /usr/bin/python3)
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
 pybind11_add_module(_core tactile_grasp_controller/src/bindings/core_module.cpp)
 target_link_libraries(_core PRIVATE tactile_grasp_core)
@@ -87,7 +115,7 @@ endif()
 if(CATKIN_ENABLE_TESTING)
   set(TGC_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
   foreach(name contact_detector parameters sensor_kinematics force_closure grasp_force_law
-               grasp_controller allocation gripper_plant)
+               grasp_controller allocation gripper_plant latest_value)
     catkin_add_gtest(test_${name} test/core/test_${name}.cpp test/core/test_support.cpp
                      test/core/spring_plant.cpp)
     target_link_libraries(test_${name} tactile_grasp_core gtest_main)

@@ -11,6 +11,9 @@
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
+  <build_depend>message_generation</build_depend>
+  <exec_depend>message_runtime</exec_depend>
+  <depend>std_msgs</depend>
 
   <depend>eigen</depend>
   <depend>orocos_kdl</depend>
@@ -30,4 +33,8 @@
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>benchmark</test_depend>
+
+  <export>
+    <controller_interface plugin="${prefix}/tactile_grasp_controller_plugins.xml"/>
+  </export>
 </package>

@@ -9,7 +9,7 @@ export PATH="/usr/bin:${PATH}"
 
 DEBIAN_PACKAGES=(
   build-essential cmake pkg-config
-  catkin python3-catkin-pkg
+  catkin python3-catkin-pkg ros-message-generation libstd-msgs-dev ros-std-msgs
   libeigen3-dev liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev libyaml-cpp-dev
   coinor-libclp-dev pybind11-dev
   libgtest-dev googletest libbenchmark-dev
