@@ -45,7 +45,8 @@ endif()
 # reads the same files), and the controller's services.
 add_message_files(DIRECTORY msg FILES GraspState.msg SimulatedObject.msg TactileForces.msg)
 add_service_files(DIRECTORY srv FILES SetGains.srv SetMode.srv SetNoiseThreshold.srv
-                  SetStiffness.srv SetTargetForce.srv)
+                  SetStiffness.srv SetTargetForce.srv InjectSensorFault.srv PlaceObject.srv
+                  PushObject.srv)
 generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
@@ -88,6 +89,13 @@ if(TGC_HAVE_ROS_CONTROL)
   add_dependencies(tactile_grasp_controller_plugin ${PROJECT_NAME}_generate_messages_cpp)
   set_target_properties(tactile_grasp_controller_plugin PROPERTIES
     LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib)
+
+  add_executable(fake_gripper_node tactile_grasp_controller/src/ros/fake_gripper_hw.cpp
+    tactile_grasp_controller/src/ros/fake_gripper_node.cpp)
+  target_include_directories(fake_gripper_node PRIVATE ${catkin_INCLUDE_DIRS}
+    ${CATKIN_DEVEL_PREFIX}/include)
+  target_link_libraries(fake_gripper_node tactile_grasp_core ${catkin_LIBRARIES})
+  add_dependencies(fake_gripper_node ${PROJECT_NAME}_generate_messages_cpp)
 endif()
 
 # ---- Python bindings: tactile_grasp_controller._core, next to the package's Python sources --

@@ -148,6 +148,7 @@ def write_bag(run: GraspRun, path: Path) -> Path:
                     position=float(run.object_position[i]),
                     rest_diameter=float(run.rest_diameter),
                     external_force=float(run.external_force[i]),
+                    contact_forces=run.force[i].astype(np.float64),
                 ),
             )
             if tactile:

@@ -1,0 +1,29 @@
+# Controllers for TIAGo's gripper: load this in place of the stock gripper_controller. The
+# tactile parameters go into gripper_controller/grasp from config/tiago_gripper.yaml (see
+# launch/fake_gripper.launch). Units: s, Hz, m.
+joint_state_controller:
+  type: joint_state_controller/JointStateController
+  publish_rate: 100                 # Hz
+
+gripper_controller:
+  type: tactile_grasp_controller/TactileGraspController
+  joints: [gripper_left_finger_joint, gripper_right_finger_joint]
+  constraints:                      # JTC's tolerances; checked for release (opening) goals only
+    goal_time: 0.5                  # s
+    stopped_velocity_tolerance: 0.0 # m/s, 0: not checked
+  state_publish_rate: 50            # Hz, JTC's state topic
+  action_monitor_rate: 50           # Hz, how often goal results are sent
+  stop_trajectory_duration: 0.0     # s
+  tactile_topic: /tactile_forces    # TactileForces from the LabJack driver (or the fake gripper)
+  grasp_state_publish_rate: 100     # Hz, ~grasp_state
+  grasp_timeout: 2.0                # s after the trajectory's end without force closure: abort
+
+# The stock controller on the same joints, for comparison and switch_controller.
+gripper_jtc:
+  type: position_controllers/JointTrajectoryController
+  joints: [gripper_left_finger_joint, gripper_right_finger_joint]
+  constraints:
+    goal_time: 0.5
+    stopped_velocity_tolerance: 0.0
+  state_publish_rate: 50
+  action_monitor_rate: 50
