@@ -96,6 +96,12 @@ if(TGC_HAVE_ROS_CONTROL)
     ${CATKIN_DEVEL_PREFIX}/include)
   target_link_libraries(fake_gripper_node tactile_grasp_core ${catkin_LIBRARIES})
   add_dependencies(fake_gripper_node ${PROJECT_NAME}_generate_messages_cpp)
+
+  if(CATKIN_ENABLE_TESTING)
+    find_package(rostest REQUIRED)
+    add_rostest(test/ros/fake_gripper.test
+      DEPENDENCIES tactile_grasp_controller_plugin fake_gripper_node)
+  endif()
 endif()
 
 # ---- Python bindings: tactile_grasp_controller._core, next to the package's Python sources --

@@ -24,9 +24,9 @@ noise_threshold: 0.21    # N, f_theta: contact above it (paper, from Table I's m
 mode: finish             # finish: succeed once settled on the goals; hold: hold until told
 
 # Contact detection.
-release_threshold: 0.1   # N, contact released below it (hysteresis, < noise_threshold)
+release_threshold: 0.05  # N, contact released below it (hysteresis, < noise_threshold; ~2 sigma of the noise)
 contact_samples: 1       # consecutive new samples above f_theta for contact (paper: 1)
-release_samples: 3       # consecutive new samples below release_threshold for release
+release_samples: 5       # consecutive new samples below release_threshold for release (50 ms at 100 Hz)
 sensor_timeout: 0.1      # s, no new sample for this long: the sensor is stale
 
 # Phase III.

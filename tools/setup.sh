@@ -14,7 +14,8 @@ DEBIAN_PACKAGES=(
   coinor-libclp-dev pybind11-dev
   libgtest-dev googletest libbenchmark-dev
   clang-format
-  python3-venv python3-dev python3-rosbag
+  python3-venv python3-dev python3-rosbag librostest-dev python3-rostest rosbash
+  python3-actionlib python3-trajectory-msgs python3-sensor-msgs python3-roslaunch
 )
 
 missing=()

@@ -138,7 +138,7 @@ TEST(GraspController, ContactLostInPhaseTwoResumesTheTrajectoryGradually) {
   const double held = d.controller.command()(0);
   d.run(50, {0.5, 0.0});
   EXPECT_DOUBLE_EQ(d.controller.command()(0), held);
-  d.run(40, {0.0, 0.0});  // released after three samples below 0.1 N
+  d.run(10 * (p.release_samples + 1), {0.0, 0.0});  // released after release_samples samples
   ASSERT_EQ(d.joint(0), Phase::kTrajectory);
   EXPECT_TRUE(d.seen_events & core::kEventContactLost);
   // Back towards the trajectory at most max_delta_q per cycle.
@@ -160,7 +160,7 @@ TEST(GraspController, ContactLostInPhaseThreeDropsToHoldingWithoutSqueezing) {
   d.run(20, {0.5, 0.5});
   d.run(500, {0.8, 0.8});
   ASSERT_EQ(d.joint(1), Phase::kForceControl);
-  d.run(40, {0.8, 0.0});  // the right finger loses the object
+  d.run(10 * (p.release_samples + 1), {0.8, 0.0});  // the right finger loses the object
   EXPECT_TRUE(d.seen_events & core::kEventClosureBroken);
   EXPECT_EQ(d.joint(0), Phase::kContact);
   EXPECT_EQ(d.joint(1), Phase::kTrajectory);

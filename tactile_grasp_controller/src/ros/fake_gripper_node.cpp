@@ -156,8 +156,8 @@ int main(int argc, char** argv) {
   SimulatedObject object_msg;
   object_msg.contact_forces.resize(2);
   ros::Rate loop(rate);
-  const ros::Time start = ros::Time::now();
-  ros::Time last = start;
+  ros::Time plant_start = ros::Time::now();  // ROS time of the plant's t = 0
+  ros::Time last = plant_start;
   double last_stamp = -1.0;
   int cycle = 0;
   while (ros::ok()) {
@@ -168,7 +168,8 @@ int main(int argc, char** argv) {
       std::lock_guard<std::mutex> guard(knobs.mutex);
       if (knobs.place) {
         knobs.place = false;
-        hw->placeObject(knobs.object, knobs.object_present);
+        hw->placeObject(knobs.object, knobs.object_present);  // a new plant, its clock at 0
+        plant_start = now;
         last_stamp = -1.0;
       }
       hw->push(now < knobs.push_until ? knobs.push_force : 0.0);
@@ -196,8 +197,8 @@ int main(int argc, char** argv) {
         tactile.forces.push_back(faults[f] == Fault::kNan ? std::nan("")
                                                           : plant.sample(f).force + bias[f]);
       }
-      // Plant time runs with ROS time from `start`: the stamp is the acquisition time.
-      tactile.header.stamp = start + ros::Duration(left.stamp);
+      // Plant time runs with ROS time from `plant_start`: the stamp is the acquisition time.
+      tactile.header.stamp = plant_start + ros::Duration(left.stamp);
       if (!tactile.names.empty()) tactile_pub.publish(tactile);
     }
     if (++cycle % 10 == 0) {

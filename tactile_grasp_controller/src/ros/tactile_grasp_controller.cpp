@@ -74,7 +74,7 @@ bool TactileGraspController::init(hardware_interface::PositionJointInterface* hw
 
   const std::size_t n = parameters_.sensors.size();
   const std::size_t nj = parameters_.joints.size();
-  q_ = q_trajectory_ = held_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(nj));
+  q_ = q_trajectory_ = held_ = sent_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(nj));
   samples_.assign(n, core::TactileSample{});
   for (std::size_t s = 0; s < n; ++s) goals_[s] = parameters_.sensors[s].goal_force;
 
@@ -172,7 +172,25 @@ void TactileGraspController::beginGrasp(bool tactile) {
 }
 
 void TactileGraspController::goalCB(GoalHandle gh) {
-  const bool opening = isOpening(gh.getGoal()->trajectory);
+  // What JTC lets through but no grasp can use: nothing to follow, or positions that are not
+  // numbers. Rejected with JTC's code for an invalid goal.
+  const auto& trajectory = gh.getGoal()->trajectory;
+  std::string invalid;
+  if (trajectory.points.empty()) invalid = "empty trajectory: no point to follow";
+  for (const auto& point : trajectory.points) {
+    for (const double p : point.positions) {
+      if (!std::isfinite(p)) invalid = "trajectory position is not a finite number";
+    }
+  }
+  if (!invalid.empty()) {
+    control_msgs::FollowJointTrajectoryResult result;
+    result.error_code = control_msgs::FollowJointTrajectoryResult::INVALID_GOAL;
+    result.error_string = invalid;
+    ROS_ERROR_STREAM_NAMED(this->name_, "Rejected goal: " << invalid);
+    gh.setRejected(result);
+    return;
+  }
+  const bool opening = isOpening(trajectory);
   JointTrajectoryControllerBase::goalCB(gh);  // validates, preempts, accepts or rejects
   RealtimeGoalHandlePtr accepted = this->rt_active_goal_;
   if (!accepted || !(accepted->gh_ == gh)) return;  // rejected
@@ -371,6 +389,7 @@ void TactileGraspController::updateFuncExtensionPoint(const Trajectory& curr_tra
     frozen_ = false;
     ever_contact_ = false;
     for (std::size_t j = 0; j < nj; ++j) q_(j) = this->current_state_.position[j];
+    sent_ = q_;
     core_->start(now, q_);
     trajectory_end_ =
         curr_traj.empty() || curr_traj[0].empty() ? 0.0 : curr_traj[0].back().endTime();
@@ -389,9 +408,11 @@ void TactileGraspController::updateFuncExtensionPoint(const Trajectory& curr_tra
 
   if (!grasp_running_) return;  // no grasp yet, or a release: plain JTC
 
+  // desired_state_ holds JTC's fresh trajectory sample here; what the joints were last told is
+  // sent_, and that is where a freeze must hold them (never the trajectory's end).
   if (hold_requested_.exchange(false, std::memory_order_acq_rel) && !frozen_) {
     frozen_ = true;
-    for (std::size_t j = 0; j < nj; ++j) held_(j) = this->desired_state_.position[j];
+    held_ = sent_;
   }
 
   for (std::size_t j = 0; j < nj; ++j) {
@@ -416,7 +437,7 @@ void TactileGraspController::updateFuncExtensionPoint(const Trajectory& curr_tra
   if (stale && !frozen_) {
     // Bad data: abort and hold every joint where it is commanded now.
     frozen_ = true;
-    for (std::size_t j = 0; j < nj; ++j) held_(j) = this->desired_state_.position[j];
+    held_ = sent_;
     if (goal) finishGoal(goal, false, stale_messages_[stale_sensor]);
   } else if (goal) {
     const double uptime = time_data.uptime.toSec();
@@ -437,6 +458,7 @@ void TactileGraspController::updateFuncExtensionPoint(const Trajectory& curr_tra
       this->desired_state_.velocity[j] = 0.0;
       this->desired_state_.acceleration[j] = 0.0;
     }
+    sent_(j) = value;
   }
   publishGraspState(time_data.time);
 }

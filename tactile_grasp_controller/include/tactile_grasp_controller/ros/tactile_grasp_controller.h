@@ -102,8 +102,8 @@ class TactileGraspController : public JointTrajectoryControllerBase {
   bool frozen_ = false;
   bool ever_contact_ = false;
   double trajectory_end_ = 0.0;
-  double grasp_timeout_ = 2.0;  // s after the trajectory's end
-  Eigen::VectorXd q_, q_trajectory_, held_;
+  double grasp_timeout_ = 2.0;                      // s after the trajectory's end
+  Eigen::VectorXd q_, q_trajectory_, held_, sent_;  // sent_: last command written
   std::vector<core::TactileSample> samples_;
   ForceArray goals_{};
   std::uint32_t events_since_publish_ = 0;

@@ -1,0 +1,330 @@
+#!/usr/bin/env python3
+"""rostest: TactileGraspController on the fake gripper, driven through its ROS interfaces.
+
+Every wait is on a condition with a timeout; nothing sleeps for a fixed time to let things
+happen. Each test starts from an open gripper with the tape roll placed 12 mm towards the left
+finger, in FINISH mode with a 1 N goal.
+"""
+
+import math
+import threading
+import time
+import unittest
+
+import actionlib
+import rospy
+import rostest
+from actionlib_msgs.msg import GoalStatus
+from control_msgs.msg import (
+    FollowJointTrajectoryAction,
+    FollowJointTrajectoryGoal,
+    FollowJointTrajectoryResult,
+)
+from controller_manager_msgs.srv import ListControllers, SwitchController
+from sensor_msgs.msg import JointState
+from tactile_grasp_controller.msg import GraspState, SimulatedObject
+from tactile_grasp_controller.srv import (
+    InjectSensorFault,
+    PlaceObject,
+    SetGains,
+    SetMode,
+    SetNoiseThreshold,
+    SetStiffness,
+    SetTargetForce,
+)
+from trajectory_msgs.msg import JointTrajectoryPoint
+
+JOINTS = ["gripper_left_finger_joint", "gripper_right_finger_joint"]
+CONTROLLER = "/gripper_controller"
+TAPE_ROLL = dict(mass=0.049, diameter=0.051, stiffness=1000.0)
+OFFSET = 0.012
+PHASE_CONTACT, PHASE_FORCE = 2, 3
+
+
+class Recorder:
+    """The latest messages of the topics the tests look at, with their arrival times."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.states, self.objects, self.joints = [], [], []
+        rospy.Subscriber(CONTROLLER + "/grasp_state", GraspState, self._add, self.states)
+        rospy.Subscriber("/simulation/object", SimulatedObject, self._add, self.objects)
+        rospy.Subscriber("/joint_states", JointState, self._add, self.joints)
+
+    def _add(self, msg, store):
+        with self.lock:
+            store.append((time.monotonic(), msg))
+            del store[:-3000]
+
+    def since(self, store, start):
+        with self.lock:
+            return [m for t, m in store if t >= start]
+
+    def latest(self, store):
+        with self.lock:
+            return store[-1][1] if store else None
+
+
+def wait_for(condition, timeout, message):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and not rospy.is_shutdown():
+        if condition():
+            return
+        time.sleep(0.01)  # polling interval of the condition, not a wait for an effect
+    raise AssertionError(f"timed out after {timeout} s: {message}")
+
+
+def trajectory_goal(positions, duration=2.0, names=JOINTS):
+    goal = FollowJointTrajectoryGoal()
+    goal.trajectory.joint_names = list(names)
+    point = JointTrajectoryPoint()
+    point.positions = list(positions)
+    point.time_from_start = rospy.Duration(duration)
+    goal.trajectory.points = [point]
+    return goal
+
+
+def smoothed_contact_forces(objects, window=5):
+    """Moving average over `window` object messages (100 Hz) of the true contact forces."""
+    out = []
+    for i in range(len(objects) - window + 1):
+        chunk = objects[i : i + window]
+        out.append([sum(m.contact_forces[f] for m in chunk) / window for f in range(2)])
+    return out
+
+
+class GraspActions(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_grasp_actions")
+        cls.recorder = Recorder()
+        cls.client = actionlib.SimpleActionClient(
+            CONTROLLER + "/follow_joint_trajectory", FollowJointTrajectoryAction
+        )
+        assert cls.client.wait_for_server(rospy.Duration(30)), "no action server"
+        for name in ("/controller_manager/list_controllers", "/fake_gripper/place_object"):
+            rospy.wait_for_service(name, 30)
+        cls.list_controllers = rospy.ServiceProxy(
+            "/controller_manager/list_controllers", ListControllers
+        )
+        cls.switch = rospy.ServiceProxy("/controller_manager/switch_controller", SwitchController)
+        cls.place = rospy.ServiceProxy("/fake_gripper/place_object", PlaceObject)
+        cls.fault = rospy.ServiceProxy("/fake_gripper/inject_sensor_fault", InjectSensorFault)
+        cls.set_target = rospy.ServiceProxy(CONTROLLER + "/set_target_force", SetTargetForce)
+        cls.set_gains = rospy.ServiceProxy(CONTROLLER + "/set_gains", SetGains)
+        cls.set_stiffness = rospy.ServiceProxy(CONTROLLER + "/set_stiffness", SetStiffness)
+        cls.set_threshold = rospy.ServiceProxy(
+            CONTROLLER + "/set_noise_threshold", SetNoiseThreshold
+        )
+        cls.set_mode = rospy.ServiceProxy(CONTROLLER + "/set_mode", SetMode)
+        wait_for(
+            lambda: cls.controller_state("gripper_controller") == "running",
+            30,
+            "gripper_controller running",
+        )
+
+    @classmethod
+    def controller_state(cls, name):
+        for c in cls.list_controllers().controller:
+            if c.name == name:
+                return c.state
+        return None
+
+    def setUp(self):
+        # Open (a release goal, plain JTC), then a fresh object, FINISH mode, 1 N.
+        self.fault("left", "none", 0.0)
+        self.fault("right", "none", 0.0)
+        self.assertTrue(self.set_mode("finish").success)
+        self.assertTrue(self.set_target([], [1.0]).success)
+        self.client.send_goal(trajectory_goal([0.044, 0.044], 1.0))
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(10)))
+        self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED)
+        self.assertTrue(self.place(offset=OFFSET, **TAPE_ROLL).success)
+        wait_for(self.object_at_rest, 5, "object placed")
+
+    def object_at_rest(self):
+        latest = self.recorder.latest(self.recorder.objects)
+        return latest is not None and abs(latest.position - OFFSET) < 1e-6
+
+    def grasp(self, timeout=20.0):
+        self.client.send_goal(trajectory_goal([0.0, 0.0], 2.0))
+        return self.client.wait_for_result(rospy.Duration(timeout))
+
+    def test_01_loaded_and_running_beside_a_stopped_stock_jtc(self):
+        self.assertEqual(self.controller_state("gripper_controller"), "running")
+        self.assertIn(self.controller_state("gripper_jtc"), ("initialized", "stopped"))
+
+    def test_closer_finger_stops_at_first_touch_and_the_grasp_succeeds(self):
+        start = time.monotonic()
+        self.assertTrue(self.grasp())
+        self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED)
+        result = self.client.get_result()
+        self.assertEqual(result.error_code, FollowJointTrajectoryResult.SUCCESSFUL)
+        self.assertIn("settled", result.error_string)
+
+        states = self.recorder.since(self.recorder.states, start)
+        left = next(i for i, s in enumerate(states) if s.joint_phase[0] >= PHASE_CONTACT)
+        right = next(i for i, s in enumerate(states) if s.joint_phase[1] >= PHASE_CONTACT)
+        self.assertGreater(right - left, 20, "the right finger should arrive >0.2 s later")
+        # While the left finger waits it does not push on. It may let go and touch again as
+        # the compliant servo relaxes at the held position, creeping by up to ~1.5 mm (a known
+        # limitation, see the issue notes); the trajectory alone moves it 20 mm meanwhile.
+        touched = states[left].command[0]
+        waiting = states[left:right]
+        for s in waiting:
+            self.assertGreater(s.command[0], touched - 0.002)
+        self.assertLess(states[right].command[1], states[left].command[1] - 0.005)
+        # The object moved much less than the 12 mm the trajectory alone pushes it.
+        final = self.recorder.latest(self.recorder.objects)
+        self.assertLess(abs(final.position - OFFSET), 0.7 * OFFSET)
+        for f in range(2):
+            self.assertAlmostEqual(final.contact_forces[f], 1.0, delta=0.2)
+
+    def test_hold_keeps_the_goal_active_and_follows_a_new_target_without_overshoot(self):
+        self.assertTrue(self.set_mode("hold").success)
+        self.client.send_goal(trajectory_goal([0.0, 0.0], 2.0))
+
+        def forces_near(goal):
+            objects = self.recorder.since(self.recorder.objects, time.monotonic() - 0.2)
+            return len(objects) >= 5 and all(
+                abs(f - goal) < 0.1 for f in smoothed_contact_forces(objects)[-1]
+            )
+
+        wait_for(lambda: forces_near(1.0), 15, "forces at 1 N")
+        finished = self.client.wait_for_result(rospy.Duration(1.5))
+        self.assertFalse(
+            finished, f"HOLD goal ended: {self.client.get_state()} {self.client.get_result()}"
+        )
+        self.assertEqual(self.client.get_state(), GoalStatus.ACTIVE)
+
+        step = time.monotonic()
+        self.assertTrue(self.set_target([], [2.0]).success)
+        wait_for(lambda: forces_near(2.0), 15, "forces at 2 N after the step")
+        # Let the response settle, then judge the overshoot over the whole step.
+        wait_for(lambda: time.monotonic() - step > 4.0, 6, "settling")
+        peak = max(
+            max(f)
+            for f in smoothed_contact_forces(self.recorder.since(self.recorder.objects, step))
+        )
+        self.assertLessEqual(peak, 2.0 * 1.05)
+        self.assertEqual(self.client.get_state(), GoalStatus.ACTIVE)
+
+        # Cancel: the goal ends, the fingers stay where they are.
+        self.client.cancel_goal()
+        wait_for(lambda: self.client.get_state() == GoalStatus.PREEMPTED, 5, "cancelled")
+        before = self.recorder.latest(self.recorder.joints).position
+        wait_for(
+            lambda: len(self.recorder.since(self.recorder.joints, time.monotonic() - 1.0)) >= 90,
+            3,
+            "a second of joint states",
+        )
+        after = self.recorder.latest(self.recorder.joints).position
+        for f in range(2):
+            self.assertAlmostEqual(after[f], before[f], delta=3e-4)
+
+    def test_a_new_goal_preempts_a_holding_grasp(self):
+        self.assertTrue(self.set_mode("hold").success)
+        first = actionlib.SimpleActionClient(
+            CONTROLLER + "/follow_joint_trajectory", FollowJointTrajectoryAction
+        )
+        self.assertTrue(first.wait_for_server(rospy.Duration(5)))
+        first.send_goal(trajectory_goal([0.0, 0.0], 2.0))
+        wait_for(lambda: first.get_state() == GoalStatus.ACTIVE, 5, "first goal active")
+        self.client.send_goal(trajectory_goal([0.0, 0.0], 1.0))
+        wait_for(lambda: first.get_state() == GoalStatus.PREEMPTED, 5, "first goal preempted")
+        wait_for(lambda: self.client.get_state() == GoalStatus.ACTIVE, 5, "second goal active")
+        self.client.cancel_goal()
+        wait_for(lambda: self.client.get_state() == GoalStatus.PREEMPTED, 5, "second cancelled")
+
+    def test_invalid_goals_are_rejected_with_jtc_error_codes(self):
+        cases = [
+            (
+                trajectory_goal([0.0, 0.0], 1.0, names=["gripper_left_finger_joint", "thumb"]),
+                FollowJointTrajectoryResult.INVALID_JOINTS,
+            ),
+            (trajectory_goal([math.nan, 0.0], 1.0), FollowJointTrajectoryResult.INVALID_GOAL),
+        ]
+        empty = trajectory_goal([0.0, 0.0], 1.0)
+        empty.trajectory.points = []
+        cases.append((empty, FollowJointTrajectoryResult.INVALID_GOAL))
+        for goal, code in cases:
+            self.client.send_goal(goal)
+            self.assertTrue(self.client.wait_for_result(rospy.Duration(5)))
+            self.assertEqual(self.client.get_state(), GoalStatus.REJECTED)
+            self.assertEqual(self.client.get_result().error_code, code)
+
+    def test_stale_tactile_data_aborts_and_holds(self):
+        self.assertTrue(self.fault("left", "stale", 0.0).success)
+        self.assertTrue(self.grasp())
+        self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
+        self.assertIn("'left' is stale", self.client.get_result().error_string)
+        before = self.recorder.latest(self.recorder.joints).position
+        wait_for(
+            lambda: len(self.recorder.since(self.recorder.joints, time.monotonic() - 0.5)) >= 45,
+            3,
+            "half a second of joint states",
+        )
+        after = self.recorder.latest(self.recorder.joints).position
+        for f in range(2):
+            self.assertAlmostEqual(after[f], before[f], delta=3e-4)
+
+    def test_nan_tactile_data_aborts(self):
+        self.assertTrue(self.fault("right", "nan", 0.0).success)
+        self.assertTrue(self.grasp())
+        self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
+        self.assertIn("'right' is stale", self.client.get_result().error_string)
+
+    def test_trajectory_without_contact_says_so(self):
+        self.assertTrue(self.place(mass=0.0, diameter=0.05, stiffness=1000.0, offset=0.0).success)
+        self.assertTrue(self.grasp())
+        self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED)
+        self.assertIn("without contact", self.client.get_result().error_string)
+
+    def test_invalid_service_values_are_rejected_and_change_nothing(self):
+        bad = [
+            (self.set_target([], [50.0]), "goal_force"),
+            (self.set_target(["left", "thumb"], [1.0, 1.0]), "'thumb' is not a configured sensor"),
+            (self.set_target([], []), "one force"),
+            (self.set_gains(-1.0, 3.2), "kp"),
+            (self.set_gains(0.0, 0.0), "cannot both be 0"),
+            (self.set_stiffness(0.0), "stiffness"),
+            (self.set_stiffness(math.nan), "stiffness"),
+            (self.set_threshold(5.0), "noise_threshold"),
+            (self.set_mode("sometimes"), "hold, finish"),
+        ]
+        for response, fragment in bad:
+            self.assertFalse(response.success, fragment)
+            self.assertIn(fragment, response.message)
+        for response in (
+            self.set_gains(1.9, 3.2),
+            self.set_stiffness(1000.0),
+            self.set_threshold(0.21),
+            self.set_target(["left"], [1.0]),
+        ):
+            self.assertTrue(response.success, response.message)
+        # Still grasps as configured.
+        self.assertTrue(self.grasp())
+        self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED)
+
+    def test_switch_to_the_stock_jtc_and_back(self):
+        response = self.switch(
+            start_controllers=["gripper_jtc"], stop_controllers=["gripper_controller"], strictness=2
+        )
+        self.assertTrue(response.ok)
+        self.assertEqual(self.controller_state("gripper_jtc"), "running")
+        jtc = actionlib.SimpleActionClient(
+            "/gripper_jtc/follow_joint_trajectory", FollowJointTrajectoryAction
+        )
+        self.assertTrue(jtc.wait_for_server(rospy.Duration(5)))
+        jtc.send_goal(trajectory_goal([0.03, 0.03], 1.0))
+        self.assertTrue(jtc.wait_for_result(rospy.Duration(10)))
+        self.assertEqual(jtc.get_state(), GoalStatus.SUCCEEDED)
+        response = self.switch(
+            start_controllers=["gripper_controller"], stop_controllers=["gripper_jtc"], strictness=2
+        )
+        self.assertTrue(response.ok)
+        self.assertEqual(self.controller_state("gripper_controller"), "running")
+
+
+if __name__ == "__main__":
+    rostest.rosrun("tactile_grasp_controller", "grasp_actions", GraspActions)
