@@ -168,7 +168,7 @@ class GraspActions(unittest.TestCase):
         self.assertGreater(right - left, 20, "the right finger should arrive >0.2 s later")
         # While the left finger waits it does not push on. It may let go and touch again as
         # the compliant servo relaxes at the held position, creeping by up to ~1.5 mm (a known
-        # limitation, see the issue notes); the trajectory alone moves it 20 mm meanwhile.
+        # limitation, see the issue notes); the trajectory alone moves it >10 mm meanwhile.
         touched = states[left].command[0]
         waiting = states[left:right]
         for s in waiting:
