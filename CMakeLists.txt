@@ -101,6 +101,11 @@ if(TGC_HAVE_ROS_CONTROL)
     find_package(rostest REQUIRED)
     add_rostest(test/ros/fake_gripper.test
       DEPENDENCIES tactile_grasp_controller_plugin fake_gripper_node)
+    add_rostest_gtest(test_jtc_equivalence test/ros/jtc_equivalence.test
+      test/ros/test_jtc_equivalence.cpp tactile_grasp_controller/src/ros/fake_gripper_hw.cpp)
+    target_include_directories(test_jtc_equivalence PRIVATE ${catkin_INCLUDE_DIRS}
+      ${CATKIN_DEVEL_PREFIX}/include)
+    target_link_libraries(test_jtc_equivalence tactile_grasp_controller_plugin)
   endif()
 endif()
 

@@ -60,6 +60,7 @@ class TactileGraspController : public JointTrajectoryControllerBase {
   void cancelCB(GoalHandle gh) override;
   void preemptActiveGoal() override;
   void trajectoryCommandCB(const JointTrajectoryConstPtr& msg) override;
+  void tactileCallback(const TactileForces::ConstPtr& msg);  // protected: the tests call it
 
  private:
   void updateFuncExtensionPoint(const Trajectory& curr_traj, const TimeData& time_data) override;
@@ -67,7 +68,6 @@ class TactileGraspController : public JointTrajectoryControllerBase {
   // Non-real-time helpers.
   bool isOpening(const trajectory_msgs::JointTrajectory& trajectory);
   void beginGrasp(bool tactile);
-  void tactileCallback(const TactileForces::ConstPtr& msg);
   bool setTargetForce(SetTargetForce::Request& req, SetTargetForce::Response& res);
   bool setGains(SetGains::Request& req, SetGains::Response& res);
   bool setStiffness(SetStiffness::Request& req, SetStiffness::Response& res);
