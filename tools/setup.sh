@@ -45,7 +45,9 @@ if [ ! -f "$stamp" ] || ! sha256sum --quiet -c "$stamp" 2>/dev/null; then
 fi
 
 echo "setup: building (build/)"
-mkdir -p build
+# catkin snapshots the devel environment at configure time and keeps only folders that exist
+# then: create them first, so that rostest nodes find the generated messages and libraries.
+mkdir -p build/devel/lib/python3/dist-packages build/devel/lib/pkgconfig
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 \
   -DCATKIN_ENABLE_TESTING=ON >build/cmake.log 2>&1 || {
   cat build/cmake.log
