@@ -75,6 +75,8 @@ target_link_libraries(tactile_grasp_core PUBLIC
   PkgConfig::CLP yaml-cpp pthread)
 set_target_properties(tactile_grasp_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+find_package(benchmark QUIET)
+
 # ---- The ros_control plugin (only with ros_control) --------------------------------------
 if(TGC_HAVE_ROS_CONTROL)
   find_package(catkin REQUIRED COMPONENTS roscpp pluginlib actionlib controller_interface
@@ -96,6 +98,14 @@ if(TGC_HAVE_ROS_CONTROL)
     ${CATKIN_DEVEL_PREFIX}/include)
   target_link_libraries(fake_gripper_node tactile_grasp_core ${catkin_LIBRARIES})
   add_dependencies(fake_gripper_node ${PROJECT_NAME}_generate_messages_cpp)
+
+  if(benchmark_FOUND)
+    add_executable(plugin_benchmark benchmark/plugin_benchmark.cpp
+      tactile_grasp_controller/src/ros/fake_gripper_hw.cpp)
+    target_include_directories(plugin_benchmark PRIVATE ${catkin_INCLUDE_DIRS}
+      ${CATKIN_DEVEL_PREFIX}/include)
+    target_link_libraries(plugin_benchmark tactile_grasp_controller_plugin benchmark::benchmark)
+  endif()
 
   if(CATKIN_ENABLE_TESTING)
     find_package(rostest REQUIRED)
@@ -121,7 +131,6 @@ set_target_properties(_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tactile_grasp_controller/python/tactile_grasp_controller)
 
 # ---- Benchmarks ---------------------------------------------------------------------------
-find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(core_benchmark benchmark/core_benchmark.cpp test/core/test_support.cpp
     test/core/spring_plant.cpp)

@@ -32,6 +32,7 @@ bench: setup
 	@build/devel/lib/tactile_grasp_controller/core_benchmark --benchmark_repetitions=5 \
 	  --benchmark_report_aggregates_only=true
 	@$(VENV)/python benchmark/simulation_benchmark.py
+	@tools/run_plugin_benchmark.sh
 
 clean:
 	rm -rf build

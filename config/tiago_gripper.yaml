@@ -37,6 +37,7 @@ jacobian_damping: 0.001  # m, damped least squares lambda
 # Safety envelope.
 max_delta_q: 5.0e-5      # m per cycle (50 mm/s at 1 kHz), largest command step in phase III
 backoff_speed: 0.01      # m/s, retreat speed while a force exceeds max_force
+rejoin_speed: 0.005      # m/s, a finger that lost contact closes again this slowly
 
 # Force closure. The fingers oppose each other, so two contacts are force-closure; the
 # geometric test confirms it from the URDF (all_sensors would be the cheap equivalent).

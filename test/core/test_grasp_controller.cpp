@@ -141,14 +141,14 @@ TEST(GraspController, ContactLostInPhaseTwoResumesTheTrajectoryGradually) {
   d.run(10 * (p.release_samples + 1), {0.0, 0.0});  // released after release_samples samples
   ASSERT_EQ(d.joint(0), Phase::kTrajectory);
   EXPECT_TRUE(d.seen_events & core::kEventContactLost);
-  // Back towards the trajectory at most max_delta_q per cycle.
+  // Back towards the trajectory at rejoin_speed.
   double previous = d.controller.command()(0);
   for (int i = 0; i < 100; ++i) {
     const double now = d.step({0.0, 0.0})(0);
-    EXPECT_LE(previous - now, p.max_delta_q + 1e-12);
+    EXPECT_LE(previous - now, p.rejoin_speed * 0.001 + 1e-12);
     previous = now;
   }
-  d.run(1000, {0.0, 0.0});
+  d.run(static_cast<int>(0.03 / p.rejoin_speed * 1000), {0.0, 0.0});
   EXPECT_DOUBLE_EQ(d.controller.command()(0), 0.01);
 }
 

@@ -79,6 +79,7 @@ TEST(Parameters, EveryInvalidFieldIsNamedWithItsRange) {
       {[](auto& p) { p.jacobian_damping = 0; }, "jacobian_damping", "must be in (0, 1]"},
       {[](auto& p) { p.max_delta_q = 0; }, "max_delta_q", "must be in (0, 1]"},
       {[](auto& p) { p.backoff_speed = 0; }, "backoff_speed", "must be in (0, 1]"},
+      {[](auto& p) { p.rejoin_speed = -1; }, "rejoin_speed", "must be in (0, 10]"},
       {[](auto& p) { p.friction_coefficient = -0.1; }, "friction_coefficient", "out of range"},
       {[](auto& p) { p.torsion_coefficient = 2; }, "torsion_coefficient", "out of range"},
       {[](auto& p) { p.friction_cone_edges = 2; }, "friction_cone_edges", "must be in [3, 64]"},

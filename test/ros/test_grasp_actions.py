@@ -166,13 +166,12 @@ class GraspActions(unittest.TestCase):
         left = next(i for i, s in enumerate(states) if s.joint_phase[0] >= PHASE_CONTACT)
         right = next(i for i, s in enumerate(states) if s.joint_phase[1] >= PHASE_CONTACT)
         self.assertGreater(right - left, 20, "the right finger should arrive >0.2 s later")
-        # While the left finger waits it does not push on. It may let go and touch again as
-        # the compliant servo relaxes at the held position, creeping by up to ~1.5 mm (a known
-        # limitation, see the issue notes); the trajectory alone moves it >10 mm meanwhile.
+        # While the left finger waits it does not push on: a compliant servo holding the touch
+        # position relaxes and may let go of a light touch, but the finger closes again only at
+        # rejoin_speed, a fraction of a millimetre, while the trajectory moves >10 mm.
         touched = states[left].command[0]
-        waiting = states[left:right]
-        for s in waiting:
-            self.assertGreater(s.command[0], touched - 0.002)
+        for s in states[left:right]:
+            self.assertGreater(s.command[0], touched - 0.001)
         self.assertLess(states[right].command[1], states[left].command[1] - 0.005)
         # The object moved much less than the 12 mm the trajectory alone pushes it.
         final = self.recorder.latest(self.recorder.objects)

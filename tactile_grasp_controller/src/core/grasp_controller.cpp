@@ -126,10 +126,17 @@ const Eigen::VectorXd& GraspController::update(double now, double dt,
     return command_;
   }
   q_measured_ = q_measured;
-  kinematics_.update(q_measured_);
 
   detectContacts(now, samples);
   collectForceClosure();
+  // Kinematics only where they are used: force control, a closure request, a back-off. Phase I
+  // needs none, which keeps the trajectory-following cycle cheap.
+  bool overload = false;
+  for (const auto& sensor : status_.sensors) overload = overload || sensor.overload;
+  if (force_control_mask_ != 0 || closure_dirty_ || overload) {
+    kinematics_.update(q_measured_);
+    for (std::size_t s = 0; s < detectors_.size(); ++s) normals_.col(s) = kinematics_.normal(s);
+  }
   requestForceClosure();
   computeCommands(dt, q_trajectory);
   applyEnvelope(dt);
@@ -149,7 +156,6 @@ void GraspController::detectContacts(double now, const std::vector<TactileSample
     out.goal = goals_(s);
     out.error = out.goal - out.force;
     forces_(s) = in.force;
-    normals_.col(s) = kinematics_.normal(s);
     if (out.stale && !was_stale) status_.events |= kEventSensorStale;
 
     const bool overload = !out.stale && in.force > parameters_.sensors[s].max_force;
@@ -381,8 +387,9 @@ void GraspController::applyEnvelope(double dt) {
     const double wanted = command_(j);
     const double previous = last_command_(j);
     const JointLimits& limits = kinematics_.limits(j);
-    double value =
-        std::clamp(wanted, previous - parameters_.max_delta_q, previous + parameters_.max_delta_q);
+    const double step = joint.phase == Phase::kForceControl ? parameters_.max_delta_q
+                                                            : parameters_.rejoin_speed * dt;
+    double value = std::clamp(wanted, previous - step, previous + step);
     value = std::clamp(value, limits.lower, limits.upper);
     // Remember which way the bound cut the command, for the next cycle's anti-windup.
     clamp_direction_[j] = joint.phase != Phase::kForceControl ? 0

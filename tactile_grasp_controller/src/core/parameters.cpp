@@ -127,6 +127,7 @@ std::vector<ParameterError> validate(const GraspParameters& p) {
   check.range("jacobian_damping", p.jacobian_damping, 0.0, 1.0, false);
   check.range("max_delta_q", p.max_delta_q, 0.0, 1.0, false);
   check.range("backoff_speed", p.backoff_speed, 0.0, 1.0, false);
+  check.range("rejoin_speed", p.rejoin_speed, 0.0, 10.0, false);
   check.range("friction_coefficient", p.friction_coefficient, 0.0, 10.0, true);
   check.range("torsion_coefficient", p.torsion_coefficient, 0.0, 1.0, true);
   check.range("friction_cone_edges", p.friction_cone_edges, ParameterLimits::kMinConeEdges,
@@ -272,6 +273,8 @@ const std::map<std::string, FieldReader>& fieldReaders() {
                           "max_delta_q", [](P & p) -> auto& { return p.max_delta_q; })},
       {"backoff_speed", plain<double>(
                             "backoff_speed", [](P & p) -> auto& { return p.backoff_speed; })},
+      {"rejoin_speed", plain<double>(
+                           "rejoin_speed", [](P & p) -> auto& { return p.rejoin_speed; })},
       {"closure_predicate", named<ClosurePredicate>(
                                 "closure_predicate", parseClosurePredicate,
                                 [](P & p) -> auto& { return p.closure_predicate; })},

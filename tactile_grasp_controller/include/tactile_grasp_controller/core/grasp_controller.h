@@ -14,8 +14,8 @@
 // Priority: a joint on several chains is in the highest phase of any of them.
 //
 // Lost contacts:
-//   - in II, the sensor's chain returns to I and resumes the trajectory, approaching it at most
-//     max_delta_q per cycle, so the finger closes again until it touches;
+//   - in II, the sensor's chain returns to I and resumes the trajectory, approaching it at
+//     rejoin_speed, so the finger closes again, slowly, until it touches;
 //   - in III, force closure is broken: every phase-III chain drops to II holding its last
 //     command (never a larger force), and the chain that lost contact returns to I as above.
 //

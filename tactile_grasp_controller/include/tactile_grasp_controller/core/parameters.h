@@ -54,6 +54,9 @@ struct GraspParameters {
   // Safety envelope.
   double max_delta_q = 5e-5;    // rad or m per cycle, largest command change in II and III
   double backoff_speed = 0.01;  // m/s, retreat along -n while a force exceeds max_force
+  // m/s or rad/s, how fast a chain that lost contact in phase II returns to its trajectory:
+  // slowly, so that the sensor's latency does not let it run into the object again
+  double rejoin_speed = 0.01;
 
   // Force closure.
   ClosurePredicate closure_predicate = ClosurePredicate::kGeometric;
