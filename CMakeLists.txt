@@ -41,6 +41,12 @@ else()
   file(WRITE ${CMAKE_BINARY_DIR}/ros_control_status.txt "missing: ${_missing}\n")
 endif()
 
+# dynamic_reconfigure of the plugin's tunables (generated only where the plugin is built).
+if(TGC_HAVE_ROS_CONTROL)
+  find_package(catkin REQUIRED COMPONENTS message_generation std_msgs dynamic_reconfigure)
+  generate_dynamic_reconfigure_options(cfg/TactileGrasp.cfg)
+endif()
+
 # The messages of the robot, the driver and the simulation, defined once (the Python bag writer
 # reads the same files), and the controller's services.
 add_message_files(DIRECTORY msg FILES GraspState.msg SimulatedObject.msg TactileForces.msg)
@@ -79,7 +85,7 @@ find_package(benchmark QUIET)
 
 # ---- The ros_control plugin (only with ros_control) --------------------------------------
 if(TGC_HAVE_ROS_CONTROL)
-  find_package(catkin REQUIRED COMPONENTS roscpp pluginlib actionlib controller_interface
+  find_package(catkin REQUIRED COMPONENTS roscpp pluginlib actionlib dynamic_reconfigure controller_interface
                hardware_interface joint_trajectory_controller realtime_tools control_msgs
                trajectory_msgs controller_manager)
   add_library(tactile_grasp_controller_plugin
@@ -88,7 +94,8 @@ if(TGC_HAVE_ROS_CONTROL)
   target_include_directories(tactile_grasp_controller_plugin PUBLIC ${catkin_INCLUDE_DIRS}
     ${CATKIN_DEVEL_PREFIX}/include)
   target_link_libraries(tactile_grasp_controller_plugin tactile_grasp_core ${catkin_LIBRARIES})
-  add_dependencies(tactile_grasp_controller_plugin ${PROJECT_NAME}_generate_messages_cpp)
+  add_dependencies(tactile_grasp_controller_plugin ${PROJECT_NAME}_generate_messages_cpp
+                   ${PROJECT_NAME}_gencfg)
   set_target_properties(tactile_grasp_controller_plugin PROPERTIES
     LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib)
 

@@ -12,6 +12,7 @@ import time
 import unittest
 
 import actionlib
+import dynamic_reconfigure.client
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
@@ -303,7 +304,30 @@ class GraspActions(unittest.TestCase):
             self.assertTrue(response.success, response.message)
         # Still grasps as configured.
         self.assertTrue(self.grasp())
-        self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED)
+        self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED,
+                         self.client.get_result().error_string)
+
+    def test_dynamic_reconfigure_sets_the_same_parameters(self):
+        client = dynamic_reconfigure.client.Client(CONTROLLER, timeout=10)
+        try:
+            config = client.update_configuration({"kp": 2.5, "ki": 3.0})
+            self.assertAlmostEqual(config["kp"], 2.5)
+            self.assertAlmostEqual(config["ki"], 3.0)
+            # A value the core rejects leaves what is in force, and says so.
+            config = client.update_configuration({"mode": "sometimes"})
+            self.assertEqual(config["mode"], "finish")
+            config = client.update_configuration({"target_force": 9.0})  # above max_force 8 N
+            self.assertAlmostEqual(config["target_force"], 1.0)
+            # A service call shows up in dynamic_reconfigure too.
+            self.assertTrue(self.set_gains(1.7, 3.1).success)
+            wait_for(
+                lambda: abs(client.get_configuration(timeout=5)["kp"] - 1.7) < 1e-9,
+                5,
+                "service value in dynamic_reconfigure",
+            )
+        finally:
+            self.assertTrue(self.set_gains(1.9, 3.2).success)
+            client.close()
 
     def test_switch_to_the_stock_jtc_and_back(self):
         response = self.switch(

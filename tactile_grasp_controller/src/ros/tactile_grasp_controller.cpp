@@ -127,6 +127,13 @@ bool TactileGraspController::init(hardware_interface::PositionJointInterface* hw
       "set_noise_threshold", &TactileGraspController::setNoiseThreshold, this));
   services_.push_back(
       controller_nh.advertiseService("set_mode", &TactileGraspController::setMode, this));
+  // dynamic_reconfigure: the YAML values first, so that its defaults overwrite nothing.
+  reconfigure_server_ = std::make_unique<dynamic_reconfigure::Server<TactileGraspConfig>>(
+      services_mutex_, controller_nh);
+  reconfigure_target_ = parameters_.sensors.front().goal_force;
+  showInReconfigure();
+  reconfigure_server_->setCallback(
+      [this](TactileGraspConfig& config, std::uint32_t level) { reconfigure(config, level); });
   ROS_INFO_STREAM_NAMED(
       name, "Tactile grasp controller ready: " << n << " sensors on '" << topic << "', mode "
                                                << core::toString(parameters_.tuning.mode));
@@ -269,9 +276,85 @@ bool TactileGraspController::applyTuning(const core::ForceControlTuning& tuning,
   return true;
 }
 
+void TactileGraspController::showInReconfigure() {
+  if (!reconfigure_server_) return;
+  TactileGraspConfig config;
+  config.kp = parameters_.tuning.kp;
+  config.ki = parameters_.tuning.ki;
+  config.stiffness = parameters_.tuning.stiffness;
+  config.noise_threshold = parameters_.tuning.noise_threshold;
+  config.mode = core::toString(parameters_.tuning.mode);
+  config.target_force = reconfigure_target_;
+  reconfigure_server_->updateConfig(config);
+}
+
+void TactileGraspController::reconfigure(TactileGraspConfig& config, std::uint32_t /*level*/) {
+  // Called with services_mutex_ held by the server.
+  auto tuning = parameters_.tuning;
+  tuning.kp = config.kp;
+  tuning.ki = config.ki;
+  tuning.stiffness = config.stiffness;
+  tuning.noise_threshold = config.noise_threshold;
+  std::string message;
+  bool ok = true;
+  try {
+    tuning.mode = core::parseForceControlMode(config.mode);
+  } catch (const std::invalid_argument& e) {
+    ok = false;
+    message = e.what();
+  }
+  ForceArray goals{};
+  for (std::size_t s = 0; s < parameters_.sensors.size(); ++s) {
+    goals[s] = parameters_.sensors[s].goal_force;
+  }
+  const bool new_target = config.target_force != reconfigure_target_;
+  if (ok && new_target) {
+    // One target for every sensor; per-sensor targets come from the service.
+    for (std::size_t s = 0; s < parameters_.sensors.size(); ++s) {
+      auto errors = core::validateGoalForce(parameters_.sensors[s], config.target_force);
+      if (!(config.target_force > tuning.noise_threshold)) {
+        errors.push_back({"target_force", "must be above noise_threshold"});
+      }
+      if (!errors.empty()) {
+        ok = false;
+        message = joinErrors(errors);
+      }
+      goals[s] = config.target_force;
+    }
+  }
+  if (ok) {
+    const auto saved = parameters_.sensors;
+    for (std::size_t s = 0; s < parameters_.sensors.size(); ++s) {
+      parameters_.sensors[s].goal_force = goals[s];
+    }
+    ok = applyTuning(tuning, message);
+    if (!ok) parameters_.sensors = saved;
+  }
+  if (!ok) {
+    ROS_ERROR_STREAM_NAMED(this->name_, "dynamic_reconfigure rejected: " << message);
+  } else if (new_target) {
+    reconfigure_target_ = config.target_force;
+    goals_in_.write(goals);
+  }
+  // Show what is in force, accepted or not.
+  config.kp = parameters_.tuning.kp;
+  config.ki = parameters_.tuning.ki;
+  config.stiffness = parameters_.tuning.stiffness;
+  config.noise_threshold = parameters_.tuning.noise_threshold;
+  config.mode = core::toString(parameters_.tuning.mode);
+  config.target_force = reconfigure_target_;
+}
+
+bool TactileGraspController::applyAndShow(const core::ForceControlTuning& tuning,
+                                          std::string& message) {
+  const bool ok = applyTuning(tuning, message);
+  if (ok) showInReconfigure();
+  return ok;
+}
+
 bool TactileGraspController::setTargetForce(SetTargetForce::Request& req,
                                             SetTargetForce::Response& res) {
-  std::lock_guard<std::mutex> guard(services_mutex_);
+  boost::recursive_mutex::scoped_lock guard(services_mutex_);
   ForceArray goals{};
   for (std::size_t s = 0; s < parameters_.sensors.size(); ++s)
     goals[s] = parameters_.sensors[s].goal_force;
@@ -313,38 +396,40 @@ bool TactileGraspController::setTargetForce(SetTargetForce::Request& req,
   for (std::size_t s = 0; s < parameters_.sensors.size(); ++s)
     parameters_.sensors[s].goal_force = goals[s];
   goals_in_.write(goals);
+  reconfigure_target_ = goals[0];
+  showInReconfigure();
   res.message = "ok";
   return true;
 }
 
 bool TactileGraspController::setGains(SetGains::Request& req, SetGains::Response& res) {
-  std::lock_guard<std::mutex> guard(services_mutex_);
+  boost::recursive_mutex::scoped_lock guard(services_mutex_);
   auto tuning = parameters_.tuning;
   tuning.kp = req.kp;
   tuning.ki = req.ki;
-  res.success = applyTuning(tuning, res.message);
+  res.success = applyAndShow(tuning, res.message);
   return true;
 }
 
 bool TactileGraspController::setStiffness(SetStiffness::Request& req, SetStiffness::Response& res) {
-  std::lock_guard<std::mutex> guard(services_mutex_);
+  boost::recursive_mutex::scoped_lock guard(services_mutex_);
   auto tuning = parameters_.tuning;
   tuning.stiffness = req.stiffness;
-  res.success = applyTuning(tuning, res.message);
+  res.success = applyAndShow(tuning, res.message);
   return true;
 }
 
 bool TactileGraspController::setNoiseThreshold(SetNoiseThreshold::Request& req,
                                                SetNoiseThreshold::Response& res) {
-  std::lock_guard<std::mutex> guard(services_mutex_);
+  boost::recursive_mutex::scoped_lock guard(services_mutex_);
   auto tuning = parameters_.tuning;
   tuning.noise_threshold = req.threshold;
-  res.success = applyTuning(tuning, res.message);
+  res.success = applyAndShow(tuning, res.message);
   return true;
 }
 
 bool TactileGraspController::setMode(SetMode::Request& req, SetMode::Response& res) {
-  std::lock_guard<std::mutex> guard(services_mutex_);
+  boost::recursive_mutex::scoped_lock guard(services_mutex_);
   auto tuning = parameters_.tuning;
   try {
     tuning.mode = core::parseForceControlMode(req.mode);
@@ -353,7 +438,7 @@ bool TactileGraspController::setMode(SetMode::Request& req, SetMode::Response& r
     res.message = e.what();
     return true;
   }
-  res.success = applyTuning(tuning, res.message);
+  res.success = applyAndShow(tuning, res.message);
   return true;
 }
 

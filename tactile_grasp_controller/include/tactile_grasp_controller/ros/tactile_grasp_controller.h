@@ -14,6 +14,7 @@
 #pragma once
 
 #include <control_msgs/FollowJointTrajectoryAction.h>
+#include <dynamic_reconfigure/server.h>
 #include <hardware_interface/joint_command_interface.h>
 #include <joint_trajectory_controller/joint_trajectory_controller.h>
 #include <realtime_tools/realtime_publisher.h>
@@ -34,6 +35,7 @@
 #include "tactile_grasp_controller/SetStiffness.h"
 #include "tactile_grasp_controller/SetTargetForce.h"
 #include "tactile_grasp_controller/TactileForces.h"
+#include "tactile_grasp_controller/TactileGraspConfig.h"
 #include "tactile_grasp_controller/core/async_force_closure.h"
 #include "tactile_grasp_controller/core/grasp_controller.h"
 #include "tactile_grasp_controller/core/latest_value.h"
@@ -74,6 +76,9 @@ class TactileGraspController : public JointTrajectoryControllerBase {
   bool setNoiseThreshold(SetNoiseThreshold::Request& req, SetNoiseThreshold::Response& res);
   bool setMode(SetMode::Request& req, SetMode::Response& res);
   bool applyTuning(const core::ForceControlTuning& tuning, std::string& message);
+  void reconfigure(TactileGraspConfig& config, std::uint32_t level);
+  void showInReconfigure();  // the current values, after a service changed them
+  bool applyAndShow(const core::ForceControlTuning& tuning, std::string& message);
 
   // Real-time helpers.
   void finishGoal(RealtimeGoalHandle* goal, bool succeeded, const std::string& text);
@@ -93,8 +98,12 @@ class TactileGraspController : public JointTrajectoryControllerBase {
   std::atomic<RealtimeGoalHandle*> grasp_goal_{nullptr};
   RealtimeGoalHandlePtr grasp_goal_owner_;  // non-real-time ownership
   std::mutex samples_mutex_;                // tactile callbacks among themselves
-  std::mutex services_mutex_;               // service callbacks among themselves
-  SampleArray latest_samples_{};            // non-real-time: the last sample per sensor
+  // Service and dynamic_reconfigure callbacks among themselves (recursive: the server takes it
+  // around its callback, and the services update the server).
+  boost::recursive_mutex services_mutex_;
+  std::unique_ptr<dynamic_reconfigure::Server<TactileGraspConfig>> reconfigure_server_;
+  double reconfigure_target_ = 0.0;
+  SampleArray latest_samples_{};  // non-real-time: the last sample per sensor
 
   // Real-time state, sized in init().
   std::uint32_t seen_generation_ = 0;
