@@ -16,7 +16,8 @@ DEBIAN_PACKAGES=(
   clang-format
   python3-venv python3-dev python3-rosbag librostest-dev python3-rostest rosbash
   python3-actionlib python3-trajectory-msgs python3-sensor-msgs python3-roslaunch
-  libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
+  libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure python3-rospy
+  python3-rosmaster
 )
 
 missing=()
