@@ -110,7 +110,7 @@ if(TGC_HAVE_ROS_CONTROL)
     add_executable(plugin_benchmark benchmark/plugin_benchmark.cpp
       tactile_grasp_controller/src/ros/fake_gripper_hw.cpp)
     target_include_directories(plugin_benchmark PRIVATE ${catkin_INCLUDE_DIRS}
-      ${CATKIN_DEVEL_PREFIX}/include)
+      ${CATKIN_DEVEL_PREFIX}/include test/ros)
     target_link_libraries(plugin_benchmark tactile_grasp_controller_plugin benchmark::benchmark)
   endif()
 
@@ -121,7 +121,7 @@ if(TGC_HAVE_ROS_CONTROL)
     add_rostest_gtest(test_jtc_equivalence test/ros/jtc_equivalence.test
       test/ros/test_jtc_equivalence.cpp tactile_grasp_controller/src/ros/fake_gripper_hw.cpp)
     target_include_directories(test_jtc_equivalence PRIVATE ${catkin_INCLUDE_DIRS}
-      ${CATKIN_DEVEL_PREFIX}/include)
+      ${CATKIN_DEVEL_PREFIX}/include test/ros)
     target_link_libraries(test_jtc_equivalence tactile_grasp_controller_plugin)
   endif()
 endif()

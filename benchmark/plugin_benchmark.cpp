@@ -8,20 +8,14 @@
 
 #include "tactile_grasp_controller/ros/fake_gripper_hw.h"
 #include "tactile_grasp_controller/ros/tactile_grasp_controller.h"
+#include "testable_controllers.h"
 
 namespace tgc = tactile_grasp_controller;
 
 namespace {
 
-struct TestableTactile : tgc::TactileGraspController {
-  using tgc::TactileGraspController::initRequest;
-  using tgc::TactileGraspController::tactileCallback;
-  using tgc::TactileGraspController::trajectoryCommandCB;
-};
-struct TestableJtc : tgc::JointTrajectoryControllerBase {
-  using tgc::JointTrajectoryControllerBase::initRequest;
-  using tgc::JointTrajectoryControllerBase::trajectoryCommandCB;
-};
+using tgc_ros_test::TestableJtc;
+using tgc_ros_test::TestableTactile;
 
 trajectory_msgs::JointTrajectory::Ptr closing(double end) {
   auto msg = boost::make_shared<trajectory_msgs::JointTrajectory>();
@@ -36,7 +30,7 @@ trajectory_msgs::JointTrajectory::Ptr closing(double end) {
 // Runs `Controller` on a fresh fake gripper; with_object puts the tape roll in, so that the
 // tactile controller reaches phase III. Times update() alone.
 template <typename Controller>
-void runCycles(benchmark::State& state, const char* ns, bool with_object, bool tactile) {
+void runCycles(benchmark::State& state, const char* ns, bool with_object) {
   tgc::core::PlantConfig config;
   config.with_object = with_object;
   tgc::ros_glue::FakeGripperHW hw(config, 0.044);
@@ -74,15 +68,14 @@ void runCycles(benchmark::State& state, const char* ns, bool with_object, bool t
     return timed ? std::chrono::duration<double>(stop - start).count() : 0.0;
   };
   for (int i = 0; i < 5000; ++i) cycle(false);  // into steady holding
-  (void)tactile;
   for (auto _ : state) state.SetIterationTime(cycle(true));
 }
 
 void BM_JtcUpdate(benchmark::State& state) {
-  runCycles<TestableJtc>(state, "plain_jtc", state.range(0), false);
+  runCycles<TestableJtc>(state, "plain_jtc", state.range(0));
 }
 void BM_PluginUpdate(benchmark::State& state) {
-  runCycles<TestableTactile>(state, "tactile_controller", state.range(0), true);
+  runCycles<TestableTactile>(state, "tactile_controller", state.range(0));
 }
 // Arg 0: no object (phase I throughout); arg 1: the tape roll (the plugin holds it in phase III).
 BENCHMARK(BM_JtcUpdate)

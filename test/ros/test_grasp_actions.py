@@ -304,8 +304,9 @@ class GraspActions(unittest.TestCase):
             self.assertTrue(response.success, response.message)
         # Still grasps as configured.
         self.assertTrue(self.grasp())
-        self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED,
-                         self.client.get_result().error_string)
+        self.assertEqual(
+            self.client.get_state(), GoalStatus.SUCCEEDED, self.client.get_result().error_string
+        )
 
     def test_dynamic_reconfigure_sets_the_same_parameters(self):
         client = dynamic_reconfigure.client.Client(CONTROLLER, timeout=10)

@@ -5,20 +5,14 @@
 
 #include "tactile_grasp_controller/ros/fake_gripper_hw.h"
 #include "tactile_grasp_controller/ros/tactile_grasp_controller.h"
+#include "testable_controllers.h"
 
 namespace tgc = tactile_grasp_controller;
 
 namespace {
 
-struct TestableTactile : tgc::TactileGraspController {
-  using tgc::TactileGraspController::initRequest;
-  using tgc::TactileGraspController::tactileCallback;
-  using tgc::TactileGraspController::trajectoryCommandCB;
-};
-struct TestableJtc : tgc::JointTrajectoryControllerBase {
-  using tgc::JointTrajectoryControllerBase::initRequest;
-  using tgc::JointTrajectoryControllerBase::trajectoryCommandCB;
-};
+using tgc_ros_test::TestableJtc;
+using tgc_ros_test::TestableTactile;
 
 tgc::core::PlantConfig emptyGripper() {
   tgc::core::PlantConfig config;

@@ -276,8 +276,7 @@ bool TactileGraspController::applyTuning(const core::ForceControlTuning& tuning,
   return true;
 }
 
-void TactileGraspController::showInReconfigure() {
-  if (!reconfigure_server_) return;
+TactileGraspConfig TactileGraspController::configInForce() const {
   TactileGraspConfig config;
   config.kp = parameters_.tuning.kp;
   config.ki = parameters_.tuning.ki;
@@ -285,7 +284,11 @@ void TactileGraspController::showInReconfigure() {
   config.noise_threshold = parameters_.tuning.noise_threshold;
   config.mode = core::toString(parameters_.tuning.mode);
   config.target_force = reconfigure_target_;
-  reconfigure_server_->updateConfig(config);
+  return config;
+}
+
+void TactileGraspController::showInReconfigure() {
+  if (reconfigure_server_) reconfigure_server_->updateConfig(configInForce());
 }
 
 void TactileGraspController::reconfigure(TactileGraspConfig& config, std::uint32_t /*level*/) {
@@ -336,13 +339,7 @@ void TactileGraspController::reconfigure(TactileGraspConfig& config, std::uint32
     reconfigure_target_ = config.target_force;
     goals_in_.write(goals);
   }
-  // Show what is in force, accepted or not.
-  config.kp = parameters_.tuning.kp;
-  config.ki = parameters_.tuning.ki;
-  config.stiffness = parameters_.tuning.stiffness;
-  config.noise_threshold = parameters_.tuning.noise_threshold;
-  config.mode = core::toString(parameters_.tuning.mode);
-  config.target_force = reconfigure_target_;
+  config = configInForce();  // what is in force, accepted or not
 }
 
 bool TactileGraspController::applyAndShow(const core::ForceControlTuning& tuning,

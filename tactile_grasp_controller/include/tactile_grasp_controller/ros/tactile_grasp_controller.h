@@ -77,6 +77,7 @@ class TactileGraspController : public JointTrajectoryControllerBase {
   bool setMode(SetMode::Request& req, SetMode::Response& res);
   bool applyTuning(const core::ForceControlTuning& tuning, std::string& message);
   void reconfigure(TactileGraspConfig& config, std::uint32_t level);
+  TactileGraspConfig configInForce() const;
   void showInReconfigure();  // the current values, after a service changed them
   bool applyAndShow(const core::ForceControlTuning& tuning, std::string& message);
 
