@@ -99,30 +99,39 @@ if(TGC_HAVE_ROS_CONTROL)
   set_target_properties(tactile_grasp_controller_plugin PROPERTIES
     LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/lib)
 
-  add_executable(fake_gripper_node tactile_grasp_controller/src/ros/fake_gripper_hw.cpp
-    tactile_grasp_controller/src/ros/fake_gripper_node.cpp)
-  target_include_directories(fake_gripper_node PRIVATE ${catkin_INCLUDE_DIRS}
+  # The fake gripper's RobotHW: the node's robot, and the in-process tests' and benchmark's.
+  add_library(tactile_grasp_fake_hw STATIC tactile_grasp_controller/src/ros/fake_gripper_hw.cpp)
+  target_include_directories(tactile_grasp_fake_hw PUBLIC ${catkin_INCLUDE_DIRS}
     ${CATKIN_DEVEL_PREFIX}/include)
-  target_link_libraries(fake_gripper_node tactile_grasp_core ${catkin_LIBRARIES})
+  target_link_libraries(tactile_grasp_fake_hw tactile_grasp_core ${catkin_LIBRARIES})
+
+  add_executable(fake_gripper_node tactile_grasp_controller/src/ros/fake_gripper_node.cpp)
+  target_link_libraries(fake_gripper_node tactile_grasp_fake_hw)
   add_dependencies(fake_gripper_node ${PROJECT_NAME}_generate_messages_cpp)
 
   if(benchmark_FOUND)
-    add_executable(plugin_benchmark benchmark/plugin_benchmark.cpp
-      tactile_grasp_controller/src/ros/fake_gripper_hw.cpp)
-    target_include_directories(plugin_benchmark PRIVATE ${catkin_INCLUDE_DIRS}
-      ${CATKIN_DEVEL_PREFIX}/include test/ros)
-    target_link_libraries(plugin_benchmark tactile_grasp_controller_plugin benchmark::benchmark)
+    add_executable(plugin_benchmark benchmark/plugin_benchmark.cpp)
+    target_include_directories(plugin_benchmark PRIVATE test/ros)
+    target_link_libraries(plugin_benchmark tactile_grasp_controller_plugin tactile_grasp_fake_hw
+                          benchmark::benchmark)
   endif()
 
   if(CATKIN_ENABLE_TESTING)
     find_package(rostest REQUIRED)
     add_rostest(test/ros/fake_gripper.test
       DEPENDENCIES tactile_grasp_controller_plugin fake_gripper_node)
+    add_rostest(test/ros/fake_gripper_hardware_tactile.test
+      DEPENDENCIES tactile_grasp_controller_plugin fake_gripper_node)
     add_rostest_gtest(test_jtc_equivalence test/ros/jtc_equivalence.test
-      test/ros/test_jtc_equivalence.cpp tactile_grasp_controller/src/ros/fake_gripper_hw.cpp)
-    target_include_directories(test_jtc_equivalence PRIVATE ${catkin_INCLUDE_DIRS}
-      ${CATKIN_DEVEL_PREFIX}/include test/ros)
-    target_link_libraries(test_jtc_equivalence tactile_grasp_controller_plugin)
+      test/ros/test_jtc_equivalence.cpp)
+    target_include_directories(test_jtc_equivalence PRIVATE test/ros)
+    target_link_libraries(test_jtc_equivalence tactile_grasp_controller_plugin
+                          tactile_grasp_fake_hw)
+    add_rostest_gtest(test_hardware_tactile test/ros/hardware_tactile.test
+      test/ros/test_hardware_tactile.cpp test/core/allocation_counter.cpp)
+    target_include_directories(test_hardware_tactile PRIVATE test/ros test/core)
+    target_link_libraries(test_hardware_tactile tactile_grasp_controller_plugin
+                          tactile_grasp_fake_hw)
   endif()
 endif()
 
@@ -156,4 +165,5 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(test_${name} tactile_grasp_core gtest_main)
     target_compile_definitions(test_${name} PRIVATE TGC_SOURCE_DIR="${TGC_TEST_DATA}")
   endforeach()
+  target_sources(test_allocation PRIVATE test/core/allocation_counter.cpp)
 endif()

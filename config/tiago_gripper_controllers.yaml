@@ -14,6 +14,8 @@ gripper_controller:
   state_publish_rate: 50            # Hz, JTC's state topic
   action_monitor_rate: 50           # Hz, how often goal results are sent
   stop_trajectory_duration: 0.0     # s
+  tactile_source: topic             # topic: TactileForces on tactile_topic; hardware: the
+                                    # RobotHW's TactileSensorInterface, handles named as sensors
   tactile_topic: /tactile_forces    # TactileForces from the LabJack driver (or the fake gripper)
   grasp_state_publish_rate: 100     # Hz, ~grasp_state
   grasp_timeout: 2.0                # s after the trajectory's end without force closure: abort

@@ -11,67 +11,30 @@
 #include <new>
 #include <thread>
 
+#include "allocation_counter.h"
 #include "spring_plant.h"
 #include "tactile_grasp_controller/core/grasp_controller.h"
 #include "test_support.h"
-
-namespace {
-thread_local bool counting = false;
-thread_local long allocations = 0;
-}  // namespace
-
-// Every heap entry point of glibc, so that Eigen's aligned_malloc and C code are counted as
-// well as operator new (which ends up in malloc).
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-
-void* malloc(std::size_t size) {
-  if (counting) ++allocations;
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) {
-  if (counting) ++allocations;
-  return __libc_calloc(count, size);
-}
-void* realloc(void* pointer, std::size_t size) {
-  if (counting) ++allocations;
-  return __libc_realloc(pointer, size);
-}
-void* memalign(std::size_t alignment, std::size_t size) {
-  if (counting) ++allocations;
-  return __libc_memalign(alignment, size);
-}
-void* aligned_alloc(std::size_t alignment, std::size_t size) { return memalign(alignment, size); }
-int posix_memalign(void** out, std::size_t alignment, std::size_t size) {
-  *out = memalign(alignment, size);
-  return *out ? 0 : 12;  // ENOMEM
-}
-void free(void* pointer) { __libc_free(pointer); }
-}
 
 namespace core = tactile_grasp_controller::core;
 
 TEST(Allocation, CounterSeesEveryKindOfAllocation) {
   // The counter itself must be able to fail the test below: operator new, Eigen's aligned
   // allocator, and plain malloc all count.
-  counting = true;
+  tgc_test::startCountingAllocations();
   auto* vector = new std::vector<int>(100);
-  const long after_new = allocations;
+  const long after_new = tgc_test::stopCountingAllocations();
+  tgc_test::startCountingAllocations();
   Eigen::VectorXd eigen_vector(100);
-  const long after_eigen = allocations;
-  void* raw = std::malloc(10);
-  const long after_malloc = allocations;
-  counting = false;
+  const long by_eigen = tgc_test::stopCountingAllocations();
+  tgc_test::startCountingAllocations();
+  void* volatile raw = std::malloc(10);  // volatile: the pair must not be optimised away
+  const long by_malloc = tgc_test::stopCountingAllocations();
   delete vector;
   std::free(raw);
   EXPECT_GE(after_new, 1);
-  EXPECT_GT(after_eigen, after_new);
-  EXPECT_GT(after_malloc, after_eigen);
-  allocations = 0;
+  EXPECT_GE(by_eigen, 1);
+  EXPECT_GE(by_malloc, 1);
 }
 
 TEST(Allocation, UpdateAllocatesNothingOverAHundredThousandCycles) {
@@ -92,7 +55,7 @@ TEST(Allocation, UpdateAllocatesNothingOverAHundredThousandCycles) {
   core::Phase last_phase = core::Phase::kTrajectory;
   core::ForceControlTuning tuning = controller.tuning();
 
-  counting = true;
+  tgc_test::startCountingAllocations();
   const double dt = 0.001;
   for (int i = 0; i < 100000; ++i) {
     const double t = i * dt;
@@ -120,7 +83,7 @@ TEST(Allocation, UpdateAllocatesNothingOverAHundredThousandCycles) {
     // Give the worker a chance on this 2-core machine, without blocking the loop.
     if (controller.status().closure_pending) std::this_thread::yield();
   }
-  counting = false;
+  const long allocations = tgc_test::stopCountingAllocations();
 
   EXPECT_EQ(allocations, 0);
   // The run really went through what it claims to cover.

@@ -4,6 +4,9 @@
 Every wait is on a condition with a timeout; nothing sleeps for a fixed time to let things
 happen. Each test starts from an open gripper with the tape roll placed 12 mm towards the left
 finger, in FINISH mode with a 1 N goal.
+
+Private parameters: `~cases`, the test names to run (default: all of them); `~tactile_source`,
+how the controller is expected to read the forces (`topic`, the default, or `hardware`).
 """
 
 import math
@@ -13,6 +16,7 @@ import unittest
 
 import actionlib
 import dynamic_reconfigure.client
+import rosgraph
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
@@ -97,7 +101,6 @@ def smoothed_contact_forces(objects, window=5):
 class GraspActions(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        rospy.init_node("test_grasp_actions")
         cls.recorder = Recorder()
         cls.client = actionlib.SimpleActionClient(
             CONTROLLER + "/follow_joint_trajectory", FollowJointTrajectoryAction
@@ -154,6 +157,12 @@ class GraspActions(unittest.TestCase):
     def test_01_loaded_and_running_beside_a_stopped_stock_jtc(self):
         self.assertEqual(self.controller_state("gripper_controller"), "running")
         self.assertIn(self.controller_state("gripper_jtc"), ("initialized", "stopped"))
+        # The forces come the configured way: the controller (in the fake_gripper node)
+        # subscribes to the tactile topic only when it reads the topic.
+        _, subscribers, _ = rosgraph.Master(rospy.get_name()).getSystemState()
+        readers = dict((topic, nodes) for topic, nodes in subscribers).get("/tactile_forces", [])
+        expect_topic = rospy.get_param("~tactile_source", "topic") == "topic"
+        self.assertEqual("/fake_gripper" in readers, expect_topic, readers)
 
     def test_closer_finger_stops_at_first_touch_and_the_grasp_succeeds(self):
         start = time.monotonic()
@@ -350,5 +359,17 @@ class GraspActions(unittest.TestCase):
         self.assertEqual(self.controller_state("gripper_controller"), "running")
 
 
+def selected_cases(case_class, names):
+    """The test case class with only the named tests left (all of them for no names)."""
+    every = unittest.TestLoader().getTestCaseNames(case_class)
+    unknown = sorted(set(names) - set(every))
+    if unknown:
+        raise SystemExit(f"~cases names unknown tests: {unknown}")
+    dropped = {name: None for name in every if names and name not in names}
+    return type(case_class.__name__, (case_class,), dropped)
+
+
 if __name__ == "__main__":
-    rostest.rosrun("tactile_grasp_controller", "grasp_actions", GraspActions)
+    rospy.init_node("test_grasp_actions")
+    cases = selected_cases(GraspActions, rospy.get_param("~cases", []))
+    rostest.rosrun("tactile_grasp_controller", "grasp_actions", cases)

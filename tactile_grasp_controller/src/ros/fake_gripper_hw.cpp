@@ -1,18 +1,26 @@
 #include "tactile_grasp_controller/ros/fake_gripper_hw.h"
 
+#include <cmath>
+#include <limits>
+
 namespace tactile_grasp_controller::ros_glue {
 
-FakeGripperHW::FakeGripperHW(const core::PlantConfig& config, double q0)
-    : config_(config), plant_(std::make_unique<core::GripperPlant>(config, q0, q0)) {
+FakeGripperHW::FakeGripperHW(const core::PlantConfig& config, double q0, double clock_origin)
+    : config_(config),
+      plant_(std::make_unique<core::GripperPlant>(config, q0, q0)),
+      clock_origin_(clock_origin) {
   for (int f = 0; f < 2; ++f) {
     hardware_interface::JointStateHandle state(kJointNames[f], &position_[f], &velocity_[f],
                                                &effort_[f]);
     state_interface_.registerHandle(state);
     position_interface_.registerHandle(hardware_interface::JointHandle(state, &command_[f]));
     command_[f] = q0;
+    tactile_interface_.registerHandle(
+        TactileSensorHandle(kSensorNames[f], &tactile_force_[f], &tactile_stamp_[f]));
   }
   registerInterface(&state_interface_);
   registerInterface(&position_interface_);
+  registerInterface(&tactile_interface_);
   read();
 }
 
@@ -21,12 +29,19 @@ void FakeGripperHW::read() {
     position_[f] = plant_->position(f);
     velocity_[f] = plant_->velocity(f);
     effort_[f] = plant_->effort(f);
+    if (fault_[f] == SensorFault::kStale) continue;  // the last value and stamp stay
+    const auto& sample = plant_->sample(f);
+    tactile_force_[f] = fault_[f] == SensorFault::kNan ? std::numeric_limits<double>::quiet_NaN()
+                                                       : sample.force + bias_[f];
+    // A negative stamp means "never sampled" to the controller; keep that meaning.
+    tactile_stamp_[f] = sample.stamp < 0.0 ? -1.0 : clock_origin_ + sample.stamp;
   }
 }
 
 void FakeGripperHW::write(double period) { plant_->step(period, command_[0], command_[1]); }
 
-void FakeGripperHW::placeObject(const core::ObjectConfig& object, bool present) {
+void FakeGripperHW::placeObject(const core::ObjectConfig& object, bool present,
+                                double clock_origin) {
   auto config = config_;
   config.object = object;
   config.with_object = present;
@@ -35,7 +50,13 @@ void FakeGripperHW::placeObject(const core::ObjectConfig& object, bool present) 
       std::make_unique<core::GripperPlant>(config, plant_->position(0), plant_->position(1));
   plant_ = std::move(plant);
   config_ = config;
+  clock_origin_ = clock_origin;
   read();
+}
+
+void FakeGripperHW::setFault(int sensor, SensorFault fault, double bias) {
+  fault_[sensor] = fault;
+  bias_[sensor] = fault == SensorFault::kBias ? bias : 0.0;
 }
 
 }  // namespace tactile_grasp_controller::ros_glue

@@ -1,7 +1,9 @@
-// fake_gripper_node: controller_manager at 1 kHz on the simulated TIAGo gripper. It publishes
-// the fingertip forces on the tactile topic the way the LabJack driver does (TactileForces,
-// stamped at acquisition), the object's ground truth on /simulation/object, and offers knobs:
-// ~place_object, ~push_object, ~inject_sensor_fault.
+// fake_gripper_node: controller_manager at 1 kHz on the simulated TIAGo gripper. The fingertip
+// forces reach controllers both ways a real robot offers them: on the tactile topic, the way
+// the LabJack driver publishes them (TactileForces, stamped at acquisition), and through the
+// RobotHW's TactileSensorInterface. It publishes the object's ground truth on
+// /simulation/object, and offers knobs: ~place_object, ~push_object, ~inject_sensor_fault
+// (faults act on both ways alike).
 #include <controller_manager/controller_manager.h>
 #include <ros/ros.h>
 
@@ -22,10 +24,9 @@ using tactile_grasp_controller::SimulatedObject;
 using tactile_grasp_controller::TactileForces;
 namespace core = tactile_grasp_controller::core;
 using tactile_grasp_controller::ros_glue::FakeGripperHW;
+using tactile_grasp_controller::ros_glue::SensorFault;
 
 namespace {
-
-enum class Fault { kNone, kStale, kNan, kBias };
 
 struct Knobs {
   std::mutex mutex;
@@ -34,7 +35,8 @@ struct Knobs {
   bool object_present = true;
   double push_force = 0.0;
   ros::Time push_until;
-  std::array<Fault, 2> fault{Fault::kNone, Fault::kNone};
+  bool fault_changed = false;
+  std::array<SensorFault, 2> fault{SensorFault::kNone, SensorFault::kNone};
   std::array<double, 2> bias{0.0, 0.0};
 };
 
@@ -61,7 +63,7 @@ int main(int argc, char** argv) {
 
   std::unique_ptr<FakeGripperHW> hw;
   try {
-    hw = std::make_unique<FakeGripperHW>(config, q0);
+    hw = std::make_unique<FakeGripperHW>(config, q0, ros::Time::now().toSec());
   } catch (const std::exception& e) {
     ROS_FATAL_STREAM("fake gripper: " << e.what());
     return 1;
@@ -108,15 +110,15 @@ int main(int argc, char** argv) {
   };
   auto fault = [&](InjectSensorFault::Request& req, InjectSensorFault::Response& res) {
     const int s = sensorIndex(req.sensor);
-    Fault kind;
+    SensorFault kind;
     if (req.kind == "none")
-      kind = Fault::kNone;
+      kind = SensorFault::kNone;
     else if (req.kind == "stale")
-      kind = Fault::kStale;
+      kind = SensorFault::kStale;
     else if (req.kind == "nan")
-      kind = Fault::kNan;
+      kind = SensorFault::kNan;
     else if (req.kind == "bias")
-      kind = Fault::kBias;
+      kind = SensorFault::kBias;
     else {
       res.success = false;
       res.message = "kind must be none, stale, nan or bias";
@@ -129,7 +131,8 @@ int main(int argc, char** argv) {
     }
     std::lock_guard<std::mutex> guard(knobs.mutex);
     knobs.fault[s] = kind;
-    knobs.bias[s] = kind == Fault::kBias ? req.value : 0.0;
+    knobs.bias[s] = req.value;
+    knobs.fault_changed = true;
     res.success = true;
     res.message = "ok";
     return true;
@@ -151,14 +154,11 @@ int main(int argc, char** argv) {
   spinner.start();
 
   TactileForces tactile;
-  tactile.names = {"left", "right"};
-  tactile.forces.resize(2);
   SimulatedObject object_msg;
   object_msg.contact_forces.resize(2);
   ros::Rate loop(rate);
-  ros::Time plant_start = ros::Time::now();  // ROS time of the plant's t = 0
-  ros::Time last = plant_start;
-  double last_stamp = -1.0;
+  ros::Time last = ros::Time::now();
+  std::array<double, 2> published_stamp{-1.0, -1.0};
   int cycle = 0;
   while (ros::ok()) {
     const ros::Time now = ros::Time::now();
@@ -168,9 +168,13 @@ int main(int argc, char** argv) {
       std::lock_guard<std::mutex> guard(knobs.mutex);
       if (knobs.place) {
         knobs.place = false;
-        hw->placeObject(knobs.object, knobs.object_present);  // a new plant, its clock at 0
-        plant_start = now;
-        last_stamp = -1.0;
+        // A new plant, its clock at 0 now: sample stamps stay ROS times of acquisition.
+        hw->placeObject(knobs.object, knobs.object_present, now.toSec());
+        published_stamp = {-1.0, -1.0};
+      }
+      if (knobs.fault_changed) {
+        knobs.fault_changed = false;
+        for (int f = 0; f < 2; ++f) hw->setFault(f, knobs.fault[f], knobs.bias[f]);
       }
       hw->push(now < knobs.push_until ? knobs.push_force : 0.0);
     }
@@ -178,29 +182,21 @@ int main(int argc, char** argv) {
     cm.update(now, period);
     hw->write(std::max(0.0, period.toSec()));
 
-    const auto& plant = hw->plant();
-    const auto& left = plant.sample(0);
-    if (left.stamp > last_stamp) {  // both load cells sample together
-      last_stamp = left.stamp;
-      std::array<Fault, 2> faults;
-      std::array<double, 2> bias;
-      {
-        std::lock_guard<std::mutex> guard(knobs.mutex);
-        faults = knobs.fault;
-        bias = knobs.bias;
-      }
-      tactile.names.clear();
-      tactile.forces.clear();
-      for (int f = 0; f < 2; ++f) {
-        if (faults[f] == Fault::kStale) continue;
-        tactile.names.push_back(f == 0 ? "left" : "right");
-        tactile.forces.push_back(faults[f] == Fault::kNan ? std::nan("")
-                                                          : plant.sample(f).force + bias[f]);
-      }
-      // Plant time runs with ROS time from `plant_start`: the stamp is the acquisition time.
-      tactile.header.stamp = plant_start + ros::Duration(left.stamp);
-      if (!tactile.names.empty()) tactile_pub.publish(tactile);
+    // The topic carries each new sample once; a stale sensor drops out of the message.
+    tactile.names.clear();
+    tactile.forces.clear();
+    double stamp = 0.0;
+    for (int f = 0; f < 2; ++f) {
+      if (!(hw->tactileStamp(f) > published_stamp[f])) continue;
+      published_stamp[f] = stamp = hw->tactileStamp(f);
+      tactile.names.push_back(FakeGripperHW::kSensorNames[f]);
+      tactile.forces.push_back(hw->tactileForce(f));
     }
+    if (!tactile.names.empty()) {
+      tactile.header.stamp = ros::Time(stamp);  // the acquisition time (both cells sample together)
+      tactile_pub.publish(tactile);
+    }
+    const auto& plant = hw->plant();
     if (++cycle % 10 == 0) {
       object_msg.header.stamp = now;
       object_msg.position = plant.objectPosition();

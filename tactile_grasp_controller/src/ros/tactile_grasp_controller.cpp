@@ -113,10 +113,7 @@ bool TactileGraspController::init(hardware_interface::PositionJointInterface* hw
     msg.delta.resize(nj);
   }
 
-  std::string topic;
-  controller_nh.param<std::string>("tactile_topic", topic, "/tactile_forces");
-  tactile_sub_ = root_nh.subscribe(topic, 10, &TactileGraspController::tactileCallback, this,
-                                   ros::TransportHints().tcpNoDelay());
+  if (!connectTactileInput(root_nh, controller_nh)) return false;
   services_.push_back(controller_nh.advertiseService(
       "set_target_force", &TactileGraspController::setTargetForce, this));
   services_.push_back(
@@ -134,9 +131,59 @@ bool TactileGraspController::init(hardware_interface::PositionJointInterface* hw
   showInReconfigure();
   reconfigure_server_->setCallback(
       [this](TactileGraspConfig& config, std::uint32_t level) { reconfigure(config, level); });
-  ROS_INFO_STREAM_NAMED(
-      name, "Tactile grasp controller ready: " << n << " sensors on '" << topic << "', mode "
-                                               << core::toString(parameters_.tuning.mode));
+  ROS_INFO_STREAM_NAMED(name, "Tactile grasp controller ready: "
+                                  << n << " sensors from " << tactile_description_ << ", mode "
+                                  << core::toString(parameters_.tuning.mode));
+  return true;
+}
+
+bool TactileGraspController::initRequest(hardware_interface::RobotHW* robot_hw,
+                                         ros::NodeHandle& root_nh, ros::NodeHandle& controller_nh,
+                                         ClaimedResources& claimed_resources) {
+  robot_hw_ = robot_hw;
+  const bool ok = JointTrajectoryControllerBase::initRequest(robot_hw, root_nh, controller_nh,
+                                                             claimed_resources);
+  robot_hw_ = nullptr;
+  return ok;
+}
+
+bool TactileGraspController::connectTactileInput(ros::NodeHandle& root_nh,
+                                                 ros::NodeHandle& controller_nh) {
+  const std::string& name = this->name_;
+  std::string source;
+  controller_nh.param<std::string>("tactile_source", source, "topic");
+  if (source == "topic") {
+    std::string topic;
+    controller_nh.param<std::string>("tactile_topic", topic, "/tactile_forces");
+    tactile_sub_ = root_nh.subscribe(topic, 10, &TactileGraspController::tactileCallback, this,
+                                     ros::TransportHints().tcpNoDelay());
+    tactile_description_ = "topic '" + root_nh.resolveName(topic) + "'";
+    return true;
+  }
+  if (source != "hardware") {
+    ROS_ERROR_STREAM_NAMED(name,
+                           "tactile_source must be 'topic' or 'hardware', not '" << source << "'");
+    return false;
+  }
+  auto* sensors = robot_hw_ ? robot_hw_->get<TactileSensorInterface>() : nullptr;
+  if (!sensors) {
+    ROS_ERROR_STREAM_NAMED(name,
+                           "tactile_source is 'hardware' but the robot exposes no "
+                           "tactile_grasp_controller::TactileSensorInterface");
+    return false;
+  }
+  for (const auto& sensor : parameters_.sensors) {
+    try {
+      tactile_handles_.push_back(sensors->getHandle(sensor.name));
+    } catch (const hardware_interface::HardwareInterfaceException&) {
+      std::ostringstream available;
+      for (const auto& known : sensors->getNames()) available << " '" << known << "'";
+      ROS_ERROR_STREAM_NAMED(name, "The robot has no tactile sensor '"
+                                       << sensor.name << "'; it has:" << available.str());
+      return false;
+    }
+  }
+  tactile_description_ = "the robot's TactileSensorInterface";
   return true;
 }
 
@@ -483,9 +530,15 @@ void TactileGraspController::updateFuncExtensionPoint(const Trajectory& curr_tra
   if (goals_in_.read(goals_)) {
     for (std::size_t s = 0; s < samples_.size(); ++s) core_->setGoalForce(s, goals_[s]);
   }
-  SampleArray incoming;
-  if (samples_in_.read(incoming)) {
-    for (std::size_t s = 0; s < samples_.size(); ++s) samples_[s] = incoming[s];
+  if (!tactile_handles_.empty()) {
+    for (std::size_t s = 0; s < samples_.size(); ++s) {
+      samples_[s] = {tactile_handles_[s].getForce(), tactile_handles_[s].getStamp()};
+    }
+  } else {
+    SampleArray incoming;
+    if (samples_in_.read(incoming)) {
+      for (std::size_t s = 0; s < samples_.size(); ++s) samples_[s] = incoming[s];
+    }
   }
 
   if (!grasp_running_) return;  // no grasp yet, or a release: plain JTC

@@ -1,6 +1,8 @@
 // The fake TIAGo gripper for ros_control: a RobotHW around the core's GripperPlant, exposing
-// the two finger joints (position command, joint state). It is the robot of the roslaunch
-// demos and of the rostests; the node in fake_gripper_node.cpp runs controller_manager on it.
+// the two finger joints (position command, joint state) and the two fingertip load cells
+// (TactileSensorInterface: "left", "right"). It is the robot of the roslaunch demos and of the
+// rostests; the node in fake_gripper_node.cpp runs controller_manager on it and also publishes
+// the load cells on the tactile topic, as the LabJack driver does.
 #pragma once
 
 #include <hardware_interface/joint_command_interface.h>
@@ -12,31 +14,48 @@
 #include <string>
 
 #include "tactile_grasp_controller/core/gripper_plant.h"
+#include "tactile_grasp_controller/ros/tactile_sensor_interface.h"
 
 namespace tactile_grasp_controller::ros_glue {
+
+// What a broken sensor chain does: no new samples, NaN, or a bias jump of `value` N.
+enum class SensorFault { kNone, kStale, kNan, kBias };
 
 class FakeGripperHW : public hardware_interface::RobotHW {
  public:
   static constexpr const char* kJointNames[2] = {"gripper_left_finger_joint",
                                                  "gripper_right_finger_joint"};
+  static constexpr const char* kSensorNames[2] = {"left", "right"};
 
-  FakeGripperHW(const core::PlantConfig& config, double q0);
+  // `clock_origin`: the ROS time (s) of the plant's t = 0, so that sample stamps are ROS times.
+  FakeGripperHW(const core::PlantConfig& config, double q0, double clock_origin = 0.0);
 
-  void read();                // plant state into the joint handles
+  void read();                // plant state into the joint and tactile handles
   void write(double period);  // the commands into the plant, advanced by `period` seconds
 
-  // Replaces the object (or removes it), keeping the fingers where they are.
-  void placeObject(const core::ObjectConfig& object, bool present);
+  // Replaces the object (or removes it), keeping the fingers where they are; the new plant's
+  // clock starts at `clock_origin`.
+  void placeObject(const core::ObjectConfig& object, bool present, double clock_origin);
   void push(double force) { plant_->setExternalForce(force); }
+  void setFault(int sensor, SensorFault fault, double bias = 0.0);
+
+  // The load cell as the controller sees it (faults applied): N, and ROS time of acquisition.
+  double tactileForce(int sensor) const { return tactile_force_[sensor]; }
+  double tactileStamp(int sensor) const { return tactile_stamp_[sensor]; }
 
   const core::GripperPlant& plant() const { return *plant_; }
 
  private:
   core::PlantConfig config_;
   std::unique_ptr<core::GripperPlant> plant_;
+  double clock_origin_;
   hardware_interface::JointStateInterface state_interface_;
   hardware_interface::PositionJointInterface position_interface_;
+  TactileSensorInterface tactile_interface_;
   std::array<double, 2> position_{}, velocity_{}, effort_{}, command_{};
+  std::array<double, 2> tactile_force_{}, tactile_stamp_{};
+  std::array<SensorFault, 2> fault_{SensorFault::kNone, SensorFault::kNone};
+  std::array<double, 2> bias_{};
 };
 
 }  // namespace tactile_grasp_controller::ros_glue

@@ -11,6 +11,9 @@
 //   - a grasp without force closure `grasp_timeout` after the trajectory's end: aborted;
 //   - stale or NaN tactile data: aborted with the sensor's name, every joint holding.
 // An opening goal (release) is plain JTC: the tactile loop stays out of it.
+//
+// Tactile input (`tactile_source`): `topic` subscribes to TactileForces on `tactile_topic`;
+// `hardware` reads the RobotHW's TactileSensorInterface handles, by sensor name, in the loop.
 #pragma once
 
 #include <control_msgs/FollowJointTrajectoryAction.h>
@@ -39,6 +42,7 @@
 #include "tactile_grasp_controller/core/async_force_closure.h"
 #include "tactile_grasp_controller/core/grasp_controller.h"
 #include "tactile_grasp_controller/core/latest_value.h"
+#include "tactile_grasp_controller/ros/tactile_sensor_interface.h"
 
 namespace tactile_grasp_controller {
 
@@ -63,11 +67,15 @@ class TactileGraspController : public JointTrajectoryControllerBase {
   void preemptActiveGoal() override;
   void trajectoryCommandCB(const JointTrajectoryConstPtr& msg) override;
   void tactileCallback(const TactileForces::ConstPtr& msg);  // protected: the tests call it
+  // JTC's, with the RobotHW kept for init(): the tactile sensors may live there.
+  bool initRequest(hardware_interface::RobotHW* robot_hw, ros::NodeHandle& root_nh,
+                   ros::NodeHandle& controller_nh, ClaimedResources& claimed_resources) override;
 
  private:
   void updateFuncExtensionPoint(const Trajectory& curr_traj, const TimeData& time_data) override;
 
   // Non-real-time helpers.
+  bool connectTactileInput(ros::NodeHandle& root_nh, ros::NodeHandle& controller_nh);
   bool isOpening(const trajectory_msgs::JointTrajectory& trajectory);
   void beginGrasp(bool tactile);
   bool setTargetForce(SetTargetForce::Request& req, SetTargetForce::Response& res);
@@ -123,7 +131,10 @@ class TactileGraspController : public JointTrajectoryControllerBase {
   std::string no_contact_message_, no_closure_message_, succeeded_message_;
 
   std::unique_ptr<realtime_tools::RealtimePublisher<GraspState>> grasp_state_publisher_;
-  ros::Subscriber tactile_sub_;
+  hardware_interface::RobotHW* robot_hw_ = nullptr;   // during initRequest only
+  std::vector<TactileSensorHandle> tactile_handles_;  // tactile_source: hardware
+  std::string tactile_description_;                   // where the samples come from, for logs
+  ros::Subscriber tactile_sub_;                       // tactile_source: topic
   std::vector<ros::ServiceServer> services_;
 };
 
