@@ -120,6 +120,11 @@ if(TGC_HAVE_ROS_CONTROL)
     find_package(rostest REQUIRED)
     add_rostest(test/ros/fake_gripper.test
       DEPENDENCIES tactile_grasp_controller_plugin fake_gripper_node)
+    # Every launch file parses and names nodes that exist (the TIAGo one cannot run here).
+    find_package(roslaunch REQUIRED)
+    roslaunch_add_file_check(launch DEPENDENCIES fake_gripper_node)
+    add_rostest(test/ros/controller_swap.test
+      DEPENDENCIES tactile_grasp_controller_plugin fake_gripper_node)
     add_rostest(test/ros/fake_gripper_hardware_tactile.test
       DEPENDENCIES tactile_grasp_controller_plugin fake_gripper_node)
     add_rostest_gtest(test_jtc_equivalence test/ros/jtc_equivalence.test
@@ -166,4 +171,8 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_definitions(test_${name} PRIVATE TGC_SOURCE_DIR="${TGC_TEST_DATA}")
   endforeach()
   target_sources(test_allocation PRIVATE test/core/allocation_counter.cpp)
+
+  # The LabJack publisher needs rospy and Debian's ROS packages only, not ros_control.
+  find_package(rostest REQUIRED)
+  add_rostest(test/ros/labjack_publisher.test)
 endif()

@@ -23,6 +23,11 @@
   <depend>coinor-libclp-dev</depend>
   <depend>roscpp</depend>
   <depend>rospy</depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>diagnostic_updater</exec_depend>
+  <exec_depend>controller_manager</exec_depend>
+  <exec_depend>controller_manager_msgs</exec_depend>
   <!-- The plugin; Debian does not package these, the build skips the plugin without them. -->
   <depend>controller_interface</depend>
   <depend>hardware_interface</depend>

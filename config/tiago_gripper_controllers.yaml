@@ -1,10 +1,8 @@
-# Controllers for TIAGo's gripper: load this in place of the stock gripper_controller. The
-# tactile parameters go into gripper_controller/grasp from config/tiago_gripper.yaml (see
-# launch/fake_gripper.launch). Units: s, Hz, m.
-joint_state_controller:
-  type: joint_state_controller/JointStateController
-  publish_rate: 100                 # Hz
-
+# The tactile grasp controller for TIAGo's gripper, under the stock controller's name so that
+# every client of /gripper_controller/follow_joint_trajectory keeps working: on the robot,
+# launch/tiago_tactile_gripper.launch loads this and swaps it in for the running stock one. The
+# tactile parameters go into gripper_controller/grasp from config/tiago_gripper.yaml.
+# Units: s, Hz, m.
 gripper_controller:
   type: tactile_grasp_controller/TactileGraspController
   joints: [gripper_left_finger_joint, gripper_right_finger_joint]
@@ -19,13 +17,3 @@ gripper_controller:
   tactile_topic: /tactile_forces    # TactileForces from the LabJack driver (or the fake gripper)
   grasp_state_publish_rate: 100     # Hz, ~grasp_state
   grasp_timeout: 2.0                # s after the trajectory's end without force closure: abort
-
-# The stock controller on the same joints, for comparison and switch_controller.
-gripper_jtc:
-  type: position_controllers/JointTrajectoryController
-  joints: [gripper_left_finger_joint, gripper_right_finger_joint]
-  constraints:
-    goal_time: 0.5
-    stopped_velocity_tolerance: 0.0
-  state_publish_rate: 50
-  action_monitor_rate: 50

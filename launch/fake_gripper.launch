@@ -10,6 +10,7 @@
 
   <param name="robot_description" textfile="$(find tactile_grasp_controller)/urdf/tiago_tactile_gripper.urdf"/>
   <rosparam file="$(find tactile_grasp_controller)/config/tiago_gripper_controllers.yaml" command="load"/>
+  <rosparam file="$(find tactile_grasp_controller)/config/fake_gripper_controllers.yaml" command="load"/>
   <rosparam file="$(find tactile_grasp_controller)/config/tiago_gripper.yaml" ns="gripper_controller/grasp" command="load"/>
   <param name="gripper_controller/tactile_source" value="$(arg tactile_source)"/>
 

@@ -3,7 +3,9 @@
 # line "N passed, N failed" over all of them. Exits non-zero when anything failed.
 set -uo pipefail
 cd "$(dirname "$0")/.."
-export PATH="/usr/bin:${PATH}"
+# The venv first (rospy through its system site-packages, and the tools installed into it),
+# then Debian's interpreter before pyenv's.
+export PATH="$PWD/.venv/bin:/usr/bin:${PATH}"
 results=build/test_results
 rm -rf "$results"
 mkdir -p "$results"
@@ -22,7 +24,8 @@ run_check() {  # name, command...: a lint check counted as one test
 }
 
 mapfile -t cxx_sources < <(git ls-files '*.cpp' '*.h')
-python_dirs=(tactile_grasp_controller/python tactile_labjack_driver test tools benchmark)
+python_dirs=(tactile_grasp_controller/python tactile_grasp_controller/nodes tactile_labjack_driver test tools
+  benchmark)
 run_check clang-format clang-format --dry-run -Werror "${cxx_sources[@]}"
 run_check ruff-check .venv/bin/ruff check "${python_dirs[@]}"
 run_check ruff-format .venv/bin/ruff format --check "${python_dirs[@]}"

@@ -17,7 +17,7 @@ DEBIAN_PACKAGES=(
   python3-venv python3-dev python3-rosbag librostest-dev python3-rostest rosbash
   python3-actionlib python3-trajectory-msgs python3-sensor-msgs python3-roslaunch
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure python3-rospy
-  python3-rosmaster
+  python3-rosmaster python3-yaml python3-std-srvs python3-diagnostic-msgs python3-diagnostic-updater
 )
 
 missing=()

@@ -1,0 +1,124 @@
+"""The LabJack U6 as a DaqDevice, through LabJackPython's `u6` module.
+
+One `getFeedback` call per reading, with one `AIN24` command per bridge (differential: the
+negative input is the next channel, so bridges sit on AIN0/1 and AIN2/3 by default), and the
+library's calibrated scalar conversion to volts.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import sys
+from collections.abc import Sequence
+from types import ModuleType
+
+from .daq import DaqError
+
+GAIN_X1000 = 3  # +-10 mV full scale: a load-cell bridge's range
+
+
+def import_u6() -> ModuleType:
+    """LabJackPython's u6, with the warning it prints on import (no Exodriver) kept quiet:
+    the open() that follows says so in one clear message."""
+    with contextlib.redirect_stdout(io.StringIO()):
+        try:
+            import u6
+        except ImportError as error:
+            raise DaqError(
+                "LabJackPython is not installed: run tools/setup.sh (it pins LabJackPython)"
+            ) from error
+    return u6
+
+
+class LabJackU6:
+    def __init__(
+        self,
+        channels: Sequence[int] = (0, 2),
+        gain_index: int = GAIN_X1000,
+        resolution_index: int = 0,
+        u6_module: ModuleType | None = None,
+    ):
+        if not channels:
+            raise ValueError("channels: at least one differential channel")
+        for channel in channels:
+            if channel < 0 or channel > 13 or channel % 2:
+                raise ValueError(
+                    f"channels: {channel} is not the positive input of a differential pair "
+                    "(an even AIN number, 0 to 12)"
+                )
+        if gain_index not in (0, 1, 2, 3):
+            raise ValueError("gain_index: 0 (x1), 1 (x10), 2 (x100) or 3 (x1000)")
+        if not 0 <= resolution_index <= 12:
+            raise ValueError("resolution_index: 0 (device default) to 12")
+        self.channels = tuple(channels)
+        self.gain_index = gain_index
+        self.resolution_index = resolution_index
+        self._u6 = u6_module
+        self._device = None
+
+    def open(self) -> None:
+        u6 = self._u6 or import_u6()
+        self._u6 = u6
+        lj = _labjack_python(u6)
+        try:
+            device = u6.U6(autoOpen=False)
+            device.open(loadCalibration=False)
+            device.configU6()
+            device.getCalibrationData()
+        except AttributeError as error:  # LabJackPython found no liblabjackusb on import
+            raise DaqError(
+                "the LabJack Exodriver (liblabjackusb) is not installed: build it from "
+                "https://github.com/labjack/exodriver and install its udev rules"
+            ) from error
+        except lj.NullHandleException as error:
+            if "access or claim" in str(error):
+                raise DaqError(
+                    "permission denied opening the LabJack U6 (or another process holds it): "
+                    "install the Exodriver's udev rules and replug, or close the other program"
+                ) from error
+            raise DaqError("no LabJack U6 found on USB: check the cable and power") from error
+        except lj.LabJackException as error:
+            raise DaqError(f"the LabJack U6 did not answer while opening: {error}") from error
+        self._device = device
+        self._commands = [
+            u6.AIN24(
+                PositiveChannel=channel,
+                ResolutionIndex=self.resolution_index,
+                GainIndex=self.gain_index,
+                Differential=True,
+            )
+            for channel in self.channels
+        ]
+
+    def read_volts(self) -> list[float]:
+        if self._device is None:
+            raise DaqError("the LabJack U6 is not open")
+        lj = _labjack_python(self._u6)
+        try:
+            raw = self._device.getFeedback(*self._commands)
+            return [
+                float(
+                    self._device.binaryToCalibratedAnalogVoltage(
+                        self.gain_index,
+                        value,
+                        is16Bits=False,
+                        resolutionIndex=self.resolution_index,
+                    )
+                )
+                for value in raw
+            ]
+        except (lj.LabJackException, OSError) as error:
+            self.close()
+            raise DaqError(f"USB error reading the LabJack U6: {error}") from error
+
+    def close(self) -> None:
+        device, self._device = self._device, None
+        if device is not None:
+            with contextlib.suppress(Exception):  # already gone with the USB link
+                device.close()
+
+
+def _labjack_python(u6: ModuleType) -> ModuleType:
+    """The module holding LabJackPython's exceptions, which u6 imported as LabJackPython."""
+    return getattr(u6, "LabJackPython", None) or sys.modules["LabJackPython"]

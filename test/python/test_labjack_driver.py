@@ -1,0 +1,272 @@
+"""tactile_labjack_driver without a LabJack: the real LabJackPython on a machine without the
+Exodriver, a stand-in for the USB device (the only fake: the hardware), the calibration file,
+and the acquisition loop on a simulated clock."""
+
+import itertools
+import subprocess
+import sys
+import types
+
+import LabJackPython
+import pytest
+from tactile_labjack_driver.acquisition import Acquisition
+from tactile_labjack_driver.calibration import (
+    Calibration,
+    CalibrationError,
+    SensorCalibration,
+    default_calibration,
+    load_calibration,
+    save_calibration,
+)
+from tactile_labjack_driver.daq import DaqError, FakeDaq, constant_volts
+from tactile_labjack_driver.labjack_u6 import LabJackU6
+
+# ---- The LabJack U6 ----------------------------------------------------------------------
+
+
+def test_missing_exodriver_is_one_clear_message_and_the_import_warning_stays_quiet():
+    # A fresh interpreter, so that LabJackPython's import-time warning really happens.
+    code = (
+        "from tactile_labjack_driver.labjack_u6 import LabJackU6\n"
+        "from tactile_labjack_driver.daq import DaqError\n"
+        "try:\n    LabJackU6().open()\nexcept DaqError as e:\n    raise SystemExit(str(e))\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert run.returncode == 1
+    assert "Exodriver (liblabjackusb) is not installed" in run.stderr
+    assert run.stdout == ""  # LabJackPython's "Could not load the Exodriver" print is kept out
+
+
+class FakeU6Device:
+    """The USB device behind u6.U6: what LabJackPython would get from the hardware. Its
+    method names are LabJackPython's."""
+
+    def __init__(self, log, open_error=None, read_error=None, raw=(100, 200)):
+        self.log, self.open_error, self.read_error, self.raw = log, open_error, read_error, raw
+
+    def open(self, loadCalibration=True):  # noqa: N803
+        self.log.append(("open", loadCalibration))
+        if self.open_error:
+            raise self.open_error
+
+    def configU6(self):  # noqa: N802
+        self.log.append(("configU6",))
+
+    def getCalibrationData(self):  # noqa: N802
+        self.log.append(("getCalibrationData",))
+
+    def getFeedback(self, *commands):  # noqa: N802
+        self.log.append(("getFeedback", commands))
+        if self.read_error:
+            raise self.read_error
+        return list(self.raw)
+
+    def binaryToCalibratedAnalogVoltage(self, gain, raw, is16Bits, resolutionIndex):  # noqa: N802, N803
+        assert not is16Bits
+        return raw * 1e-6 + gain * 1e-3 + resolutionIndex
+
+    def close(self):
+        self.log.append(("close",))
+
+
+def fake_u6(log, **device):
+    module = types.SimpleNamespace(LabJackPython=LabJackPython)
+    module.U6 = lambda autoOpen: (  # noqa: N803
+        FakeU6Device(log, **device) if not autoOpen else pytest.fail("autoOpen must be False")
+    )
+    module.AIN24 = lambda **kw: ("AIN24", tuple(sorted(kw.items())))
+    return module
+
+
+def test_u6_opens_configures_then_calibrates_and_reads_one_differential_ain24_per_bridge():
+    log = []
+    device = LabJackU6(channels=(0, 2), u6_module=fake_u6(log))
+    device.open()
+    volts = device.read_volts()
+    assert [entry[0] for entry in log] == ["open", "configU6", "getCalibrationData", "getFeedback"]
+    assert log[0] == ("open", False)  # calibration read after configU6, not during open
+    commands = log[3][1]
+    for channel, command in zip((0, 2), commands, strict=True):
+        assert dict(command[1]) == dict(
+            PositiveChannel=channel, ResolutionIndex=0, GainIndex=3, Differential=True
+        )
+    assert volts == pytest.approx([100e-6 + 3e-3, 200e-6 + 3e-3])
+
+
+@pytest.mark.parametrize(
+    "error, message",
+    [
+        (LabJackPython.NullHandleException(), "no LabJack U6 found on USB"),
+        (
+            LabJackPython.NullHandleException("Device access or claim error. Please check"),
+            "permission denied",
+        ),
+        (LabJackPython.LabJackException(-1, "timeout"), "did not answer while opening"),
+    ],
+)
+def test_u6_open_failures_each_have_one_clear_message(error, message):
+    device = LabJackU6(u6_module=fake_u6([], open_error=error))
+    with pytest.raises(DaqError, match=message):
+        device.open()
+
+
+def test_a_usb_error_during_a_read_closes_the_device_and_says_so():
+    log = []
+    device = LabJackU6(u6_module=fake_u6(log, read_error=LabJackPython.LabJackException(-1, "x")))
+    device.open()
+    with pytest.raises(DaqError, match="USB error reading the LabJack U6"):
+        device.read_volts()
+    assert log[-1] == ("close",)
+    with pytest.raises(DaqError, match="not open"):
+        device.read_volts()
+
+
+@pytest.mark.parametrize(
+    "settings, field",
+    [
+        (dict(channels=()), "channels"),
+        (dict(channels=(1,)), "channels"),
+        (dict(channels=(14,)), "channels"),
+        (dict(gain_index=15), "gain_index"),
+        (dict(resolution_index=13), "resolution_index"),
+    ],
+)
+def test_u6_settings_are_checked_before_any_usb_traffic(settings, field):
+    with pytest.raises(ValueError, match=field):
+        LabJackU6(**settings, u6_module=fake_u6([]))
+
+
+# ---- Calibration -------------------------------------------------------------------------
+
+
+def test_volts_become_newtons_with_scale_and_bias():
+    sensor = SensorCalibration("left", 0, scale=40.0, bias=0.0125)
+    assert sensor.newtons(0.0125) == 0.0
+    assert sensor.newtons(0.0375) == pytest.approx(1.0)
+
+
+def test_the_calibration_file_round_trips_atomically_and_keeps_the_previous_one(tmp_path):
+    path = tmp_path / "calibration.yaml"
+    first = Calibration([SensorCalibration("left", 0, 40.0, 0.01), SensorCalibration("right", 2)])
+    save_calibration(first, path)
+    second = Calibration([SensorCalibration("left", 0, 41.0, 0.02, noise_threshold=0.21)])
+    save_calibration(second, path)
+    assert load_calibration(path) == second
+    assert load_calibration(tmp_path / "calibration.yaml.previous") == first
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "calibration.yaml",
+        "calibration.yaml.previous",
+    ]  # no temporary file left behind
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("sensors: [", "not YAML"),
+        ("- 1\n- 2\n", "'sensors' list"),
+        ("sensors: []\n", "at least one"),
+        ("sensors:\n- {name: left}\n", "lacks 'channel'"),
+        ("sensors:\n- {name: left, channel: 1}\n", "channel"),
+        ("sensors:\n- {name: left, channel: 0, scale: 0}\n", "scale"),
+        ("sensors:\n- {name: left, channel: 0, bias: .nan}\n", "bias"),
+        ("sensors:\n- {name: left, channel: 0, colour: red}\n", "unknown keys"),
+        ("sensors:\n- {name: a, channel: 0}\n- {name: a, channel: 2}\n", "duplicates"),
+        ("sensors:\n- {name: a, channel: 0, noise_threshold: -1}\n", "noise_threshold"),
+    ],
+)
+def test_a_bad_calibration_file_names_what_is_wrong(tmp_path, text, message):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(CalibrationError, match=message):
+        load_calibration(path)
+
+
+def test_a_missing_calibration_file_is_a_calibration_error(tmp_path):
+    with pytest.raises(CalibrationError, match="cannot read"):
+        load_calibration(tmp_path / "absent.yaml")
+
+
+# ---- Acquisition -------------------------------------------------------------------------
+
+
+class Clock:
+    def __init__(self):
+        self.now = 100.0
+
+    def __call__(self):
+        self.now += 0.001  # every look at the clock takes a millisecond
+        return self.now
+
+
+def calibrated():
+    return Calibration(
+        [SensorCalibration("left", 0, 10.0, 0.1), SensorCalibration("right", 2, 20.0, -0.05)]
+    )
+
+
+def test_samples_are_stamped_at_acquisition_in_newtons_with_increasing_stamps():
+    clock = Clock()
+    device = FakeDaq(lambda i: (0.1 + 0.01 * i, -0.05), channels=(0, 2))
+    acquisition = Acquisition(lambda: device, calibrated(), clock)
+    samples = [acquisition.poll() for _ in range(5)]
+    stamps = [s.stamp for s in samples]
+    assert all(b > a for a, b in itertools.pairwise(stamps))
+    assert [s.forces[0] for s in samples] == pytest.approx([0.0, 0.1, 0.2, 0.3, 0.4])
+    assert [s.forces[1] for s in samples] == pytest.approx([0.0] * 5)
+
+
+def test_a_lost_device_never_repeats_old_values_and_reconnects_with_backoff_reporting_the_gap():
+    clock = Clock()
+    device = FakeDaq(constant_volts(0.2, 0.0), fail_read={3}, fail_open={1, 2})
+    acquisition = Acquisition(lambda: device, calibrated(), clock, backoff_initial=0.1)
+    results = []
+    while clock.now < 101.0:
+        results.append(acquisition.poll())
+    first_none = results.index(None)
+    assert first_none == 3
+    assert acquisition.last_gap is not None
+    gap = acquisition.last_gap
+    # The failed read, then two failed opens: waits of 0.1, 0.2 and 0.4 s before readings resume.
+    assert gap.end - gap.start == pytest.approx(0.1 + 0.2 + 0.4, abs=0.01)
+    assert "USB error" in gap.reason or "no device" in gap.reason
+    resumed = next(i for i in range(first_none, len(results)) if results[i] is not None)
+    assert all(r is None for r in results[first_none:resumed])
+    assert acquisition.state == "connected"
+
+
+def test_tare_zeroes_a_biased_signal():
+    clock = Clock()
+    device = FakeDaq(constant_volts(0.3, 0.1))
+    acquisition = Acquisition(lambda: device, calibrated(), clock)
+    assert acquisition.poll().forces == pytest.approx([2.0, 3.0])
+    assert acquisition.tare(10) == pytest.approx([0.3, 0.1])
+    assert acquisition.poll().forces == pytest.approx([0.0, 0.0])
+
+
+def test_tare_on_a_dead_device_fails_clearly_and_keeps_the_bias():
+    device = FakeDaq(constant_volts(0.3, 0.1), fail_open={0})
+    calibration = calibrated()
+    acquisition = Acquisition(lambda: device, calibration, Clock())
+    with pytest.raises(DaqError, match="cannot tare"):
+        acquisition.tare(10)
+    assert calibration.sensors[0].bias == 0.1
+
+
+def test_nan_from_the_device_is_a_failure_not_a_sample():
+    device = FakeDaq(lambda i: (float("nan"), 0.0))
+    acquisition = Acquisition(lambda: device, calibrated(), Clock())
+    assert acquisition.poll() is None
+    assert acquisition.state == "disconnected"
+
+
+def test_smoothing_is_a_moving_average():
+    device = FakeDaq(lambda i: (0.1 if i == 0 else 0.2, -0.05))
+    acquisition = Acquisition(lambda: device, calibrated(), Clock(), smoothing=0.5)
+    forces = [acquisition.poll().forces[0] for _ in range(3)]
+    assert forces == pytest.approx([0.0, 0.5, 0.75])
+
+
+def test_the_default_calibration_is_tiagos_two_bridges():
+    calibration = default_calibration()
+    assert calibration.names == ["left", "right"]
+    assert calibration.channels == (0, 2)

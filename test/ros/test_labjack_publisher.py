@@ -1,0 +1,105 @@
+#!/usr/bin/env python3
+"""rostest: the LabJack publisher on the fake device publishes TactileForces at the configured
+rate with increasing stamps and forces in newtons, its tare service zeroes a biased signal, and
+a device failure shows in diagnostics and stops publication instead of repeating old values."""
+
+import itertools
+import threading
+import time
+import unittest
+
+import rospy
+import rostest
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from std_srvs.srv import Trigger
+from tactile_grasp_controller.msg import TactileForces
+
+RATE = 200.0  # Hz, as in labjack_publisher.test
+EXPECTED = [10.0 * (0.5 - 0.1), 20.0 * (-0.25 - 0.0)]  # N, from the test calibration
+
+
+def wait_for(condition, timeout, message):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return
+        time.sleep(0.01)
+    raise AssertionError(f"timed out after {timeout} s waiting for {message}")
+
+
+class Listener:
+    def __init__(self, topic):
+        self.lock = threading.Lock()
+        self.messages = []
+        rospy.Subscriber(topic, TactileForces, self._add, queue_size=1000)
+
+    def _add(self, message):
+        with self.lock:
+            self.messages.append(message)
+
+    def count(self):
+        with self.lock:
+            return len(self.messages)
+
+    def since(self, index):
+        with self.lock:
+            return list(self.messages[index:])
+
+
+class LabJackPublisher(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.healthy = Listener("/tactile_forces")
+        cls.failing = Listener("/failing/tactile_forces")
+        cls.diagnostics = []
+        rospy.Subscriber("/diagnostics", DiagnosticArray, cls.diagnostics.append)
+        wait_for(lambda: cls.healthy.count() > 0, 20, "the first tactile message")
+
+    def test_1_publishes_newtons_at_the_configured_rate_with_increasing_stamps(self):
+        start = self.healthy.count()
+        wait_for(lambda: self.healthy.count() - start >= 2 * RATE, 10, "two seconds of samples")
+        messages = self.healthy.since(start)
+        stamps = [m.header.stamp.to_sec() for m in messages]
+        self.assertTrue(all(b > a for a, b in itertools.pairwise(stamps)))
+        rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
+        self.assertAlmostEqual(rate, RATE, delta=0.1 * RATE)
+        for message in messages:
+            self.assertEqual(list(message.names), ["left", "right"])
+            for force, expected in zip(message.forces, EXPECTED, strict=True):
+                self.assertAlmostEqual(force, expected, delta=0.02)
+
+    def test_2_tare_zeroes_a_biased_signal(self):
+        rospy.wait_for_service("/labjack/tare", 10)
+        response = rospy.ServiceProxy("/labjack/tare", Trigger)()
+        self.assertTrue(response.success, response.message)
+        start = self.healthy.count()
+        wait_for(lambda: self.healthy.count() - start >= 20, 5, "samples after the tare")
+        for message in self.healthy.since(start + 2):  # one may have been read before
+            for force in message.forces:
+                self.assertAlmostEqual(force, 0.0, delta=0.02)
+
+    def test_3_a_device_failure_shows_in_diagnostics_and_stops_publication(self):
+        def failing_status():
+            for array in list(self.diagnostics):
+                for status in array.status:
+                    if status.name.startswith("failing_labjack"):
+                        yield status
+
+        wait_for(
+            lambda: any(s.level == DiagnosticStatus.ERROR for s in failing_status()),
+            15,
+            "an ERROR status from failing_labjack",
+        )
+        error = next(s for s in failing_status() if s.level == DiagnosticStatus.ERROR)
+        self.assertIn("device down", error.message)
+        self.assertLessEqual(self.failing.count(), 101)  # its readings before the unplug
+        stopped_at = self.failing.count()
+        # A negative result needs time: nothing more may arrive while the device is gone.
+        rospy.sleep(1.0)
+        self.assertEqual(self.failing.count(), stopped_at)
+        self.assertGreater(self.failing.count(), 0)
+
+
+if __name__ == "__main__":
+    rospy.init_node("test_labjack_publisher")
+    rostest.rosrun("tactile_grasp_controller", "labjack_publisher", LabJackPublisher)
