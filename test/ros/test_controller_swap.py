@@ -5,7 +5,6 @@ swap to a controller that cannot load fails loudly and leaves nothing half-start
 
 import os
 import subprocess
-import time
 import unittest
 
 import actionlib
@@ -16,6 +15,7 @@ import yaml
 from actionlib_msgs.msg import GoalStatus
 from control_msgs.msg import FollowJointTrajectoryAction, FollowJointTrajectoryGoal
 from controller_manager_msgs.srv import ListControllers
+from ros_test_support import wait_for
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 JOINTS = ["gripper_left_finger_joint", "gripper_right_finger_joint"]
@@ -30,15 +30,6 @@ def package_path(*parts):
 def load_yaml(relative):
     with open(package_path(relative)) as stream:
         return yaml.safe_load(stream)
-
-
-def wait_for(condition, timeout, message):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if condition():
-            return
-        time.sleep(0.02)
-    raise AssertionError(f"timed out after {timeout} s waiting for {message}")
 
 
 def goal(positions, duration):

@@ -26,6 +26,7 @@ from control_msgs.msg import (
     FollowJointTrajectoryResult,
 )
 from controller_manager_msgs.srv import ListControllers, SwitchController
+from ros_test_support import wait_for
 from sensor_msgs.msg import JointState
 from tactile_grasp_controller.msg import GraspState, SimulatedObject
 from tactile_grasp_controller.srv import (
@@ -68,15 +69,6 @@ class Recorder:
     def latest(self, store):
         with self.lock:
             return store[-1][1] if store else None
-
-
-def wait_for(condition, timeout, message):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline and not rospy.is_shutdown():
-        if condition():
-            return
-        time.sleep(0.01)  # polling interval of the condition, not a wait for an effect
-    raise AssertionError(f"timed out after {timeout} s: {message}")
 
 
 def trajectory_goal(positions, duration=2.0, names=JOINTS):

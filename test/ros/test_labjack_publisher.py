@@ -5,26 +5,17 @@ a device failure shows in diagnostics and stops publication instead of repeating
 
 import itertools
 import threading
-import time
 import unittest
 
 import rospy
 import rostest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from ros_test_support import wait_for
 from std_srvs.srv import Trigger
 from tactile_grasp_controller.msg import TactileForces
 
 RATE = 200.0  # Hz, as in labjack_publisher.test
 EXPECTED = [10.0 * (0.5 - 0.1), 20.0 * (-0.25 - 0.0)]  # N, from the test calibration
-
-
-def wait_for(condition, timeout, message):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if condition():
-            return
-        time.sleep(0.01)
-    raise AssertionError(f"timed out after {timeout} s waiting for {message}")
 
 
 class Listener:
