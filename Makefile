@@ -6,7 +6,8 @@ SHELL := /bin/bash
 export PATH := /usr/bin:$(PATH)
 VENV := .venv/bin
 CXX_SOURCES = $(shell git ls-files '*.cpp' '*.h' 2>/dev/null || find tactile_grasp_controller test benchmark -name '*.cpp' -o -name '*.h')
-PY_SOURCES = tactile_grasp_controller/python tactile_labjack_driver test tools benchmark
+PY_SOURCES = tactile_grasp_controller/python tactile_grasp_controller/nodes tactile_labjack_driver test \
+  tools benchmark
 
 .PHONY: setup demo test lint format bench clean
 
@@ -33,6 +34,7 @@ bench: setup
 	  --benchmark_report_aggregates_only=true
 	@$(VENV)/python benchmark/simulation_benchmark.py
 	@tools/run_plugin_benchmark.sh
+	@tools/run_labjack_benchmark.sh
 
 clean:
 	rm -rf build

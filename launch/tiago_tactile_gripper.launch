@@ -5,7 +5,7 @@
        working. Run it on the robot (or a machine on its ROS master) after the robot's bringup,
        from an environment where `source tools/env.sh` was done. -->
   <arg name="calibration" default="$(find tactile_grasp_controller)/config/labjack_calibration.yaml"
-       doc="the calibration YAML written by `tactile-labjack bias` and `scale`"/>
+       doc="the calibration YAML written by `tactile-labjack scale` and `bias`"/>
   <arg name="labjack" default="true" doc="start the LabJack publisher (false: forces come from elsewhere)"/>
   <arg name="labjack_rate" default="0" doc="Hz, 0: as fast as the U6 answers (about 178 Hz for two bridges)"/>
   <arg name="tactile_source" default="topic" doc="topic, or hardware when the robot's RobotHW exposes the sensors"/>

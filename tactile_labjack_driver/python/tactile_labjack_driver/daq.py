@@ -84,3 +84,52 @@ class FakeDaq:
 def constant_volts(*volts: float) -> Callable[[int], Sequence[float]]:
     """A script that always reads the same voltages."""
     return lambda _index: volts
+
+
+class FakeLoadCells:
+    """Load cells on a simulated bench: each reading is bias + load / scale + Gaussian noise
+    (V) per channel, and advances a simulated clock by 1 / rate. Set `loads` (N) to put
+    weights or coins on the sensors. The defaults follow the paper's Table I, read as
+    millivolts: left bias 15.77 uV sigma 4.59 uV, right 2.73 uV sigma 3.67 uV, and a scale that
+    puts f_theta = 0.21 N at the left sensor's largest unloaded reading (33.22 uV)."""
+
+    def __init__(
+        self,
+        channels: Sequence[int] = (0, 2),
+        bias: Sequence[float] = (15.77e-6, 2.73e-6),
+        noise: Sequence[float] = (4.59e-6, 3.67e-6),
+        scale: float = 0.21 / 33.22e-6,
+        rate: float = 100.0,
+        seed: int = 1,
+    ):
+        import random
+
+        self.channels = tuple(channels)
+        if not (len(bias) == len(noise) == len(self.channels)):
+            raise ValueError("bias and noise: one value per channel")
+        self.bias = list(bias)
+        self.noise = list(noise)
+        self.scale = scale
+        self.rate = rate
+        self.loads = [0.0] * len(self.channels)
+        self.time = 0.0
+        self.is_open = False
+        self._rng = random.Random(seed)
+
+    def clock(self) -> float:
+        return self.time
+
+    def open(self) -> None:
+        self.is_open = True
+
+    def read_volts(self) -> list[float]:
+        if not self.is_open:
+            raise DaqError("fake load cells: read before open")
+        self.time += 1.0 / self.rate
+        return [
+            b + load / self.scale + self._rng.gauss(0.0, sigma)
+            for b, load, sigma in zip(self.bias, self.loads, self.noise, strict=True)
+        ]
+
+    def close(self) -> None:
+        self.is_open = False

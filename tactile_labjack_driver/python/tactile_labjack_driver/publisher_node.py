@@ -49,7 +49,7 @@ class PublisherNode:
             self.calibration = default_calibration()
             rospy.logwarn(
                 "labjack_publisher: no ~calibration file: forces are raw volts (scale 1 N/V, "
-                "bias 0); run `tactile-labjack bias` and `scale` first"
+                "bias 0); run `tactile-labjack scale` and `bias` first"
             )
         channels = self.calibration.channels
         device = rospy.get_param("~device", "u6")

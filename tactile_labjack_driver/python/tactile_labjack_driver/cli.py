@@ -1,0 +1,269 @@
+"""`tactile-labjack`: calibrate the fingertip load cells, on the LabJack U6 or the fake bench.
+
+  tactile-labjack bias         unloaded readings: Table I, a noise threshold, the biases
+  tactile-labjack scale        known weights: the volts-to-newtons fit per sensor
+  tactile-labjack sensitivity  the coin procedure: the first-touch sensitivity
+
+Each reads and writes the calibration file (`--calibration`, atomic, the old one kept as
+`.previous`). `--device fake` runs against simulated load cells (Table I's noise), so the
+procedures can be tried without hardware; `sensitivity --scripted` needs no person at all.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from . import procedures
+from .calibration import (
+    CalibrationError,
+    default_calibration,
+    load_calibration,
+    save_calibration,
+)
+from .daq import DaqError, FakeLoadCells
+from .labjack_u6 import LabJackU6
+
+# Where the robot's launch file looks, and where the fake bench writes (never over the real one).
+ROBOT_CALIBRATION = Path("config/labjack_calibration.yaml")
+FAKE_CALIBRATION = Path("out/fake_labjack_calibration.yaml")
+
+
+def _open_device(args, calibration):
+    if args.device == "fake":
+        device = FakeLoadCells(channels=calibration.channels, seed=args.seed)
+        clock = device.clock
+    else:
+        device = LabJackU6(calibration.channels)
+        clock = time.monotonic
+    device.open()
+    return device, clock
+
+
+def _load(path: Path):
+    if path.exists():
+        return load_calibration(path)
+    print(f"{path} does not exist: starting from TIAGo's two uncalibrated sensors")
+    return default_calibration()
+
+
+def _sensor_index(calibration, name):
+    if name not in calibration.names:
+        raise CalibrationError(f"--sensor {name}: the calibration has {calibration.names}")
+    return calibration.names.index(name)
+
+
+def _prompt(message: str) -> None:
+    input(f"{message} [Enter] ")
+
+
+def run_bias(args) -> int:
+    calibration = _load(args.calibration)
+    if any(s.scale == 1.0 for s in calibration.sensors):
+        print(
+            "warning: a sensor still has the placeholder scale 1 N/V, so the threshold below "
+            "is in volts, not newtons: run `tactile-labjack scale` first"
+        )
+    device, _ = _open_device(args, calibration)
+    rows = np.empty((args.readings, len(calibration.sensors)))
+    try:
+        for i in tqdm(range(args.readings), desc="unloaded readings", unit="reading"):
+            rows[i] = device.read_volts()
+    finally:
+        device.close()
+    stats = procedures.bias_statistics(
+        rows, calibration.names, [s.scale for s in calibration.sensors], args.margin
+    )
+    print(f"\nTable I ({args.readings} unloaded readings, V)")
+    print("| sensor | mean | std | max | recommended f_theta [N] |")
+    print("| --- | --- | --- | --- | --- |")
+    for s in stats:
+        print(
+            f"| {s.name} | {s.mean:.6g} | {s.std:.6g} | {s.max:.6g} | "
+            f"{s.recommended_threshold:.3f} |"
+        )
+    threshold = max(s.recommended_threshold for s in stats)
+    print(f"\nRule: {procedures.THRESHOLD_RULE}, margin {args.margin}.")
+    print(f"Controller noise_threshold (one for all sensors, the largest): {threshold:.4g} N")
+    for sensor, s in zip(calibration.sensors, stats, strict=True):
+        sensor.bias = s.mean
+        sensor.noise_threshold = s.recommended_threshold
+    print(f"biases written to {save_calibration(calibration, args.calibration)}")
+    return 0
+
+
+def _average(device, readings, index, label):
+    values = [device.read_volts()[index] for _ in tqdm(range(readings), desc=label, leave=False)]
+    return float(np.mean(values))
+
+
+def run_scale(args) -> int:
+    calibration = _load(args.calibration)
+    index = _sensor_index(calibration, args.sensor)
+    device, _ = _open_device(args, calibration)
+    loads = [0.0] + [g * 1e-3 * procedures.G for g in args.grams]
+    volts = []
+    try:
+        for grams, load in zip([0.0, *args.grams], loads, strict=True):
+            message = (
+                f"put {grams:g} g on sensor '{args.sensor}'"
+                if grams
+                else (f"take everything off sensor '{args.sensor}'")
+            )
+            if args.device == "fake":
+                device.loads[index] = load
+                print(message)
+            else:
+                _prompt(message)
+            volts.append(_average(device, args.readings, index, f"{grams:g} g"))
+    finally:
+        device.close()
+    fit = procedures.fit_scale(volts, loads)
+    print(f"\nsensor '{args.sensor}': force [N] = {fit.scale:.6g} N/V * (volts - {fit.bias:.6g} V)")
+    print("| load [g] | load [N] | reading [V] | residual [N] |")
+    print("| --- | --- | --- | --- |")
+    for grams, load, v, r in zip([0.0, *args.grams], loads, volts, fit.residuals, strict=True):
+        print(f"| {grams:g} | {load:.4f} | {v:.6g} | {r:+.4f} |")
+    print(f"R^2 = {fit.r_squared:.6f}")
+    sensor = calibration.sensors[index]
+    sensor.scale, sensor.bias = fit.scale, fit.bias
+    print(f"scale and bias written to {save_calibration(calibration, args.calibration)}")
+    return 0
+
+
+def run_sensitivity(args) -> int:
+    calibration = _load(args.calibration)
+    index = _sensor_index(calibration, args.sensor)
+    sensor = calibration.sensors[index]
+    # The controller uses one f_theta for all sensors: the largest recommended one.
+    recommended = [s.noise_threshold for s in calibration.sensors if s.noise_threshold]
+    threshold = args.threshold or (max(recommended) if recommended else 0.21)
+    if args.scripted:
+        args.device = "fake"
+    device, clock = _open_device(args, calibration)
+    masses = (
+        [(f"{g:g} g", g * 1e-3) for g in args.grams]
+        if args.grams
+        else procedures.coin_masses(args.coins)
+    )
+
+    bar = None
+
+    def add_load(label, total):
+        nonlocal bar
+        if bar is not None:
+            bar.close()
+        if args.device == "fake":
+            device.loads[index] = total
+        else:
+            _prompt(f"add {label} on sensor '{args.sensor}' (total {total:.3f} N), hands off")
+        bar = tqdm(
+            total=args.hold,
+            desc=f"{label} ({total:.3f} N) above f_theta",
+            bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s",
+        )
+
+    def samples():
+        while True:
+            volts = device.read_volts()
+            yield clock(), sensor.newtons(volts[index])
+
+    def progress(held):
+        if held - bar.n >= 1.0 or held >= args.hold:  # redraw once a second of data
+            bar.update(held - bar.n)
+
+    try:
+        result = procedures.find_sensitivity(
+            masses, add_load, samples, threshold, args.hold, args.settle, progress
+        )
+    finally:
+        if bar is not None:
+            bar.close()
+        device.close()
+    print(f"\nsensor '{args.sensor}', f_theta {threshold:.3f} N, held {args.hold:g} s")
+    print("| added | load [N] | held [s] | lowest reading [N] | passed |")
+    print("| --- | --- | --- | --- | --- |")
+    for t in result.trials:
+        print(
+            f"| {t.label} | {t.load:.3f} | {t.held:.1f} | {t.min_force:.3f} | "
+            f"{'yes' if t.passed else 'no'} |"
+        )
+    if result.sensitivity is None:
+        print("no load stayed above f_theta: add heavier coins (--coins) or check the sensor")
+        return 1
+    print(f"first-touch sensitivity of '{args.sensor}': {result.sensitivity:.2f} N")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="tactile-labjack",
+        description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=__doc__.split("\n\n", 1)[1],
+    )
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--device", choices=("u6", "fake"), default="u6")
+    common.add_argument(
+        "--calibration",
+        type=Path,
+        help=f"default {ROBOT_CALIBRATION}, or {FAKE_CALIBRATION} with the fake device",
+    )
+    common.add_argument("--seed", type=int, default=1, help="the fake device's noise")
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    bias = commands.add_parser("bias", parents=[common], help="unloaded readings")
+    bias.add_argument("--readings", type=int, default=10000)
+    bias.add_argument("--margin", type=float, default=2.0, help="of the threshold rule")
+    bias.set_defaults(run=run_bias)
+
+    scale = commands.add_parser("scale", parents=[common], help="known weights")
+    scale.add_argument("--sensor", required=True)
+    scale.add_argument(
+        "--grams",
+        type=lambda s: [float(g) for g in s.split(",")],
+        default=[50.0, 100.0, 200.0],
+        help="comma-separated weights, g",
+    )
+    scale.add_argument("--readings", type=int, default=500, help="averaged per weight")
+    scale.set_defaults(run=run_scale)
+
+    sens = commands.add_parser("sensitivity", parents=[common], help="the coin procedure")
+    sens.add_argument("--sensor", required=True)
+    sens.add_argument(
+        "--coins",
+        type=lambda s: s.split(","),
+        default=list(procedures.DEFAULT_COINS),
+        help=f"added one by one; known: {','.join(procedures.EURO_COINS_G)}",
+    )
+    sens.add_argument(
+        "--grams",
+        type=lambda s: [float(g) for g in s.split(",")],
+        help="masses to add instead of coins, g",
+    )
+    sens.add_argument("--threshold", type=float, help="N; default: the calibration's")
+    sens.add_argument("--hold", type=float, default=30.0, help="s above the threshold")
+    sens.add_argument("--settle", type=float, default=2.0, help="s ignored after each coin")
+    sens.add_argument("--scripted", action="store_true", help="fake device, no prompts")
+    sens.set_defaults(run=run_sensitivity)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.calibration is None:
+        fake = args.device == "fake" or getattr(args, "scripted", False)
+        args.calibration = FAKE_CALIBRATION if fake else ROBOT_CALIBRATION
+    try:
+        return args.run(args)
+    except (DaqError, CalibrationError, ValueError) as error:
+        print(f"tactile-labjack {args.command}: {error}", file=sys.stderr)
+        return 2
+    except (KeyboardInterrupt, EOFError):
+        print(f"\ntactile-labjack {args.command}: interrupted, nothing written", file=sys.stderr)
+        return 130
