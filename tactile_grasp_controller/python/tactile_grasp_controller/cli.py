@@ -9,6 +9,8 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from tactile_grasp_controller.analysis import analyze, grasp_metrics
+from tactile_grasp_controller.analysis.recording import TopicNames
 from tactile_grasp_controller.simulation import experiments, report
 from tactile_grasp_controller.simulation.bag_writer import write_bag
 from tactile_grasp_controller.simulation.grasp import GraspSetup, run_grasp
@@ -55,6 +57,32 @@ def _simulate_grasp(args) -> Path:
     return figure
 
 
+def _analyze(args) -> int:
+    topics = TopicNames(**{f: getattr(args, f"topic_{f}") for f in TopicNames.__dataclass_fields__})
+    bags = [
+        b for path in args.bags for b in (sorted(path.glob("*.bag")) if path.is_dir() else [path])
+    ]
+    with tqdm(total=len(bags), desc="bags", unit="bag", file=sys.stderr) as bar:
+        result = analyze.analyze(
+            bags,
+            args.out,
+            topics,
+            args.threshold,
+            args.goal,
+            args.format,
+            args.group,
+            not args.no_grasp_figures,
+            lambda _: bar.update(1),
+        )
+    for error in result.errors:
+        print(error, file=sys.stderr)
+    print(
+        f"{len(result.metrics)} grasps from {len(bags) - len(result.errors)} bags; "
+        f"report: {result.report}"
+    )
+    return 1 if result.errors else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="tactile-grasp", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -77,6 +105,27 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--duration", type=float, default=experiments.GRASP_DURATION, help="s")
     g.add_argument("--seed", type=int, default=1)
     g.add_argument("--out", type=Path, default=Path("out") / "grasp")
+
+    a = commands.add_parser("analyze", help="bags (robot or simulation) into metrics and figures")
+    a.add_argument("bags", nargs="+", type=Path, help="bag files, or folders of them")
+    a.add_argument("--out", type=Path, default=Path("out") / "analysis")
+    a.add_argument(
+        "--threshold",
+        type=float,
+        default=grasp_metrics.NOISE_THRESHOLD,
+        help="N, f_theta for contact when no grasp state was recorded",
+    )
+    a.add_argument(
+        "--goal",
+        type=float,
+        default=None,
+        help="N, the goal force when no grasp state was recorded (the stock JTC)",
+    )
+    a.add_argument("--format", choices=("png", "pdf", "svg"), default="png")
+    a.add_argument("--group", help="regex on the bag name whose first group names the group")
+    a.add_argument("--no-grasp-figures", action="store_true", help="only the comparison")
+    for f, default in TopicNames().__dict__.items():
+        a.add_argument(f"--topic-{f.replace('_', '-')}", dest=f"topic_{f}", default=default)
     return parser
 
 
@@ -84,6 +133,8 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     start = time.monotonic()
     try:
+        if args.command == "analyze":
+            return _analyze(args)
         if args.what == "grasp":
             _simulate_grasp(args)
         else:

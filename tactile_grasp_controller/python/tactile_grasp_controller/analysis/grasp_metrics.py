@@ -1,0 +1,202 @@
+"""Events and measures of one grasp, from what a bag records.
+
+Events (s since the goal): first contact per sensor (the controller's own contact flags when
+its grasp state was recorded, otherwise the first force above f_theta; a sensor already in
+contact when the goal came counts only once it has let go), force closure (the controller's
+flag, otherwise every sensor in contact), target reached (every smoothed force
+within the tolerance of its goal), goal end.
+
+Measures: time from the goal to the first contact; the travel of the first-touching finger's
+joint between its contact and force closure (what pushes an object when nothing measures it);
+on the forces smoothed over 50 ms: peak, rise time (10 % to 90 % of the goal after closure),
+overshoot, 5 % settling time after closure, and the steady-state error's mean and standard
+deviation over the last second before the goal's end (on the raw forces). With the
+simulation's ground truth: the object's displacement and its diameter at rest.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from tactile_grasp_controller.analysis.recording import Grasp
+
+NOISE_THRESHOLD = 0.21  # N, f_theta of the paper
+SMOOTHING = 0.05  # s
+SETTLE_BAND = 0.05  # fraction of the goal
+REACHED_TOLERANCE = 0.1  # N, as the controller's goal_tolerance
+STEADY_WINDOW = 1.0  # s before the goal's end
+
+
+@dataclass
+class GraspEvents:
+    first_contact: list[float | None]  # s per sensor
+    force_closure: float | None
+    target_reached: float | None
+    end: float
+
+    @property
+    def first(self) -> float | None:
+        times = [t for t in self.first_contact if t is not None]
+        return min(times) if times else None
+
+
+@dataclass
+class GraspMetrics:
+    bag: str
+    grasp: int
+    controller: str
+    contact: bool
+    time_to_first_contact: float  # s; NaN without contact, likewise below
+    travel_after_first_contact: float  # m
+    peak_force: float  # N
+    goal_force: float  # N
+    rise_time: float  # s
+    overshoot: float  # fraction of the goal
+    settling_time: float  # s after force closure
+    steady_error_mean: float  # N, force - goal
+    steady_error_std: float  # N
+    object_displacement: float  # m, simulation only
+    rest_diameter: float  # m, simulation only
+
+    def row(self) -> dict:
+        return asdict(self)
+
+
+def smoothed(t: np.ndarray, values: np.ndarray, window: float = SMOOTHING) -> np.ndarray:
+    """Moving average over `window` seconds, for samples at their median spacing."""
+    if values.shape[0] < 2:
+        return values.copy()
+    dt = float(np.median(np.diff(t))) or window
+    n = max(1, round(window / dt))
+    kernel = np.ones(n) / n
+    padded = np.pad(values, ((n // 2, n - 1 - n // 2), (0, 0)), mode="edge")
+    return np.stack(
+        [np.convolve(padded[:, c], kernel, mode="valid") for c in range(values.shape[1])], axis=1
+    )
+
+
+def _first(t: np.ndarray, mask: np.ndarray) -> float | None:
+    hits = np.flatnonzero(mask)
+    return float(t[hits[0]]) if hits.size else None
+
+
+def _onset(t: np.ndarray, mask: np.ndarray) -> float | None:
+    """The first rise of `mask`: a sensor already in contact when the goal came (a release,
+    or a new goal while holding) has no new contact until it has let go."""
+    if not mask.size:
+        return None
+    rises = np.flatnonzero(mask[1:] & ~mask[:-1]) + 1
+    return float(t[rises[0]]) if rises.size else None
+
+
+def goal_forces(grasp: Grasp, default: float | None) -> np.ndarray | None:
+    """The goal per sensor: the controller's (at the end), else `default` for all."""
+    if grasp.goal_force is not None and grasp.goal_force.size:
+        return grasp.goal_force[-1]
+    if default is not None:
+        return np.full(len(grasp.sensors), default)
+    return None
+
+
+def events(grasp: Grasp, threshold: float = NOISE_THRESHOLD, goal: float | None = None):
+    n = len(grasp.sensors)
+    if grasp.contact is not None:
+        first = [_onset(grasp.state_t, grasp.contact[:, s]) for s in range(n)]
+        closure = _onset(grasp.state_t, grasp.force_closure)
+    else:
+        above = grasp.tactile > threshold
+        first = [_onset(grasp.tactile_t, above[:, s]) for s in range(n)]
+        closure = None if None in first else max(first)
+    goals = goal_forces(grasp, goal)
+    reached = None
+    if goals is not None and grasp.tactile.size:
+        force = smoothed(grasp.tactile_t, grasp.tactile)
+        within = (np.abs(force - goals) <= REACHED_TOLERANCE).all(axis=1)
+        reached = _first(grasp.tactile_t, within & (grasp.tactile_t >= (closure or 0.0)))
+    return GraspEvents(first, closure, reached, grasp.end)
+
+
+def _interp_joint(grasp: Grasp, joint: int, t: float) -> float:
+    return float(np.interp(t, grasp.joint_t, grasp.joint_position[:, joint]))
+
+
+def measure(
+    grasp: Grasp, threshold: float = NOISE_THRESHOLD, goal: float | None = None
+) -> tuple[GraspEvents, GraspMetrics]:
+    e = events(grasp, threshold, goal)
+    nan = math.nan
+    values = dict(
+        time_to_first_contact=nan,
+        travel_after_first_contact=nan,
+        peak_force=nan,
+        goal_force=nan,
+        rise_time=nan,
+        overshoot=nan,
+        settling_time=nan,
+        steady_error_mean=nan,
+        steady_error_std=nan,
+        object_displacement=nan,
+        rest_diameter=nan,
+    )
+    if grasp.object_t is not None and grasp.object_position.size:
+        values["object_displacement"] = float(
+            abs(grasp.object_position[-1] - grasp.object_position[0])
+        )
+        values["rest_diameter"] = float(grasp.rest_diameter[-1])
+    contact = e.first is not None
+    if contact:
+        values["time_to_first_contact"] = e.first
+        finger = int(np.nanargmin([t if t is not None else np.inf for t in e.first_contact]))
+        # The first sensor's finger: sensor k on joint k when a gripper has one per finger.
+        if e.force_closure is not None and grasp.joint_t.size and finger < len(grasp.joints):
+            values["travel_after_first_contact"] = abs(
+                _interp_joint(grasp, finger, e.force_closure)
+                - _interp_joint(grasp, finger, e.first)
+            )
+    if grasp.tactile.size:
+        force = smoothed(grasp.tactile_t, grasp.tactile)
+        during = grasp.tactile_t <= e.end
+        values["peak_force"] = float(force[during].max()) if during.any() else nan
+        goals = goal_forces(grasp, goal)
+        if goals is not None and e.force_closure is not None:
+            values.update(
+                _force_response(
+                    grasp.tactile_t, force, grasp.tactile, goals, e.force_closure, e.end
+                )
+            )
+    metrics = GraspMetrics(str(grasp.bag), grasp.index, grasp.controller, contact, **values)
+    return e, metrics
+
+
+def _slowest(times: list[float | None]) -> float:
+    return math.nan if None in times else max(times)
+
+
+def _force_response(t, force, raw, goals, closure, end):
+    """On the smoothed `force`: rise, overshoot, settling; on the `raw` one: the steady
+    error, whose spread is the noise the grasp really holds with."""
+    after = (t >= closure) & (t <= end)
+    tt, ff, rr = t[after], force[after], raw[after]
+    if tt.size < 2:
+        return {}
+    goal = float(np.mean(goals))
+    # The slowest sensor decides: every sensor has to get there.
+    low = _slowest([_first(tt, ff[:, s] >= 0.1 * goals[s]) for s in range(len(goals))])
+    high = _slowest([_first(tt, ff[:, s] >= 0.9 * goals[s]) for s in range(len(goals))])
+    outside = np.flatnonzero((np.abs(ff - goals) > SETTLE_BAND * goals).any(axis=1))
+    settling = float(tt[outside[-1]] - closure) if outside.size else 0.0
+    if outside.size and outside[-1] == tt.size - 1:
+        settling = math.nan  # never settled
+    steady = tt >= end - STEADY_WINDOW
+    error = (rr[steady] - goals).ravel()
+    return dict(
+        goal_force=goal,
+        rise_time=float(high - low) if not math.isnan(high) else math.nan,
+        overshoot=max(0.0, float((ff / goals).max()) - 1.0),
+        settling_time=settling,
+        steady_error_mean=float(error.mean()) if error.size else math.nan,
+        steady_error_std=float(error.std(ddof=1)) if error.size > 1 else math.nan,
+    )

@@ -1,0 +1,109 @@
+"""Per-grasp rows and per-group summaries (mean +- std, like the paper's Table II), as
+markdown and CSV."""
+
+from __future__ import annotations
+
+import csv
+import math
+import re
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from tactile_grasp_controller.analysis.grasp_metrics import GraspMetrics
+
+# (field, heading, scale into the heading's unit, digits)
+COLUMNS = (
+    ("time_to_first_contact", "first contact [s]", 1.0, 2),
+    ("travel_after_first_contact", "travel after 1st contact [mm]", 1e3, 1),
+    ("object_displacement", "object displacement [mm]", 1e3, 1),
+    ("rest_diameter", "diameter at rest [mm]", 1e3, 1),
+    ("peak_force", "peak force [N]", 1.0, 2),
+    ("overshoot", "overshoot [%]", 100.0, 1),
+    ("rise_time", "rise 10-90 % [s]", 1.0, 2),
+    ("settling_time", "settling 5 % [s]", 1.0, 2),
+    ("steady_error_mean", "steady error [N]", 1.0, 3),
+    ("steady_error_std", "steady error std [N]", 1.0, 3),
+)
+
+SUFFIX = re.compile(r"[_-](seed|trial|run)\d+$")
+
+
+def grouper(pattern: str | None = None) -> Callable[[GraspMetrics], str]:
+    """The group of a grasp: `pattern`'s first group (or whole match) in the bag's name, or
+    by default the name without a trailing _seedN/_trialN/_runN, with the controller."""
+    regex = re.compile(pattern) if pattern else None
+
+    def key(m: GraspMetrics) -> str:
+        stem = Path(m.bag).name.removesuffix(".bag")
+        if regex:
+            match = regex.search(stem)
+            name = (match.group(1) if match.groups() else match.group(0)) if match else stem
+        else:
+            name = SUFFIX.sub("", stem)
+        return name if m.controller in name else f"{name} ({m.controller})"
+
+    return key
+
+
+def mean_std(values: Sequence[float]) -> tuple[float, float, int]:
+    v = np.asarray([x for x in values if not math.isnan(x)], dtype=float)
+    if not v.size:
+        return math.nan, math.nan, 0
+    return float(v.mean()), float(v.std(ddof=1)) if v.size > 1 else 0.0, int(v.size)
+
+
+def used_columns(metrics: Sequence[GraspMetrics]):
+    return [c for c in COLUMNS if any(not math.isnan(getattr(m, c[0])) for m in metrics)]
+
+
+def summary(metrics: Sequence[GraspMetrics], key: Callable[[GraspMetrics], str]):
+    """{group: {field: (mean, std, n)}} over the grasps with contact, groups in first-seen order."""
+    groups: dict[str, list[GraspMetrics]] = {}
+    for m in metrics:
+        if m.contact:
+            groups.setdefault(key(m), []).append(m)
+    return {
+        name: {"grasps": len(items)}
+        | {c[0]: mean_std([getattr(m, c[0]) for m in items]) for c in COLUMNS}
+        for name, items in groups.items()
+    }
+
+
+def summary_markdown(table: dict, columns) -> str:
+    head = "| group | grasps | " + " | ".join(c[1] for c in columns) + " |"
+    rows = [head, "|" + " --- |" * (len(columns) + 2)]
+    for name, values in table.items():
+        cells = []
+        for field, _, scale, digits in columns:
+            mean, std, n = values[field]
+            cells.append("" if n == 0 else f"{mean * scale:.{digits}f} ± {std * scale:.{digits}f}")
+        rows.append(f"| {name} | {values['grasps']} | " + " | ".join(cells) + " |")
+    return "\n".join(rows)
+
+
+def write_summary_csv(table: dict, path: Path) -> Path:
+    with open(path, "w", newline="") as stream:
+        writer = csv.writer(stream)
+        header = ["group", "grasps"]
+        for field, *_ in COLUMNS:
+            header += [f"{field}_mean", f"{field}_std", f"{field}_n"]
+        writer.writerow(header)
+        for name, values in table.items():
+            row = [name, values["grasps"]]
+            for field, *_ in COLUMNS:
+                row += list(values[field])
+            writer.writerow(row)
+    return path
+
+
+def write_grasps_csv(metrics: Sequence[GraspMetrics], path: Path) -> Path:
+    with open(path, "w", newline="") as stream:
+        if not metrics:
+            return path
+        writer = csv.DictWriter(stream, fieldnames=list(metrics[0].row()))
+        writer.writeheader()
+        for m in metrics:
+            writer.writerow(m.row())
+    return path
