@@ -36,12 +36,16 @@ TEST(LatestValue, NeverTornUnderConcurrentWrites) {
   });
   long last = 0, reads = 0;
   Pair out;
-  while (!done || value.read(out)) {
+  for (;;) {
+    // Loaded before the read: once the writer is done, a failed read means nothing is left.
+    const bool finished = done.load();
     if (value.read(out)) {
       ASSERT_EQ(out.a, out.b);
       ASSERT_GE(out.a, last);  // never older than what was read before
       last = out.a;
       ++reads;
+    } else if (finished) {
+      break;
     }
   }
   writer.join();
