@@ -193,3 +193,25 @@ def write_grasp_bag(
                 bag.goal(t + 0.005, [0.045, 0.045])
     bag.close()
     return path
+
+
+def write_grasps_bag(path: Path, count: int, with_state: bool = True) -> Path:
+    """`count` synthetic grasps back to back, one every END + 1 s, each with its result."""
+    bag = BagBuilder(path)
+    for g in range(count):
+        start = g * (END + 1.0)
+        bag.goal(start, [0.0, 0.0])
+        for k in range(round(END * 100) + 1):
+            t = start + k * 0.01
+            forces = [force(t, s, start) * (1.0 + 0.1 * g) for s in range(2)]
+            bag.tactile(t, forces)
+            bag.joints(t, [left_joint(t, start), 0.03])
+            if with_state:
+                contact = [t - start >= CONTACT[s] for s in range(2)]
+                bag.grasp_state(t, forces, contact, all(contact))
+        bag.result(start + END)
+        for k in range(1, 100):  # the fingers open, forces off
+            t = start + END + k * 0.01
+            bag.tactile(t, [0.0, 0.0])
+    bag.close()
+    return path

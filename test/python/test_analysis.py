@@ -19,6 +19,14 @@ from tactile_grasp_controller.simulation.objects import TAPE_ROLL
 from tactile_grasp_controller import cli
 
 
+def comparable(metrics):
+    """A row in which NaN equals NaN."""
+    return {
+        k: ("nan" if isinstance(v, float) and math.isnan(v) else v)
+        for k, v in metrics.row().items()
+    }
+
+
 def measured(path, **kwargs):
     return [grasp_metrics.measure(g, **kwargs) for g in recording.read_grasps(path)]
 
@@ -229,3 +237,16 @@ def test_analysis_runs_without_rospy():
     code = "import sys, tactile_grasp_controller.analysis.analyze; print('rospy' in sys.modules)"
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert run.stdout.strip() == "False", run.stderr
+
+
+def test_a_long_bag_split_across_workers_gives_the_same_grasps(tmp_path, monkeypatch):
+    path = sb.write_grasps_bag(tmp_path / "long.bag", count=9)
+    whole = analyze.analyze([path], tmp_path / "one", grasp_figures=False, workers=1)
+    monkeypatch.setattr(analyze, "SPLIT_BYTES", 1)  # split even this small bag
+    parts = analyze._parts(path, recording.DEFAULT_TOPICS, workers=2)
+    assert len(parts) == 4 and parts[0].start is None and parts[-1].stop is None
+    split = analyze.analyze([path], tmp_path / "two", grasp_figures=False, workers=2)
+    assert [m.grasp for m in split.metrics] == list(range(9))
+    assert [comparable(m) for m in split.metrics] == [comparable(m) for m in whole.metrics]
+    # The grasps differ (forces scaled per grasp), so a shifted split would show.
+    assert len({round(m.peak_force, 6) for m in whole.metrics}) == 9

@@ -1,20 +1,31 @@
 """`tactile-grasp analyze`: bags in, per-grasp metrics, group tables and figures out. A bag
-that cannot be analysed is reported in one line and skipped; the others go on."""
+that cannot be analysed is reported in one line and skipped; the others go on.
+
+Bags, and the parts of a long bag (split at goals), are analysed by one process per core;
+each holds one grasp at a time, so memory does not grow with the length of a recording.
+"""
 
 from __future__ import annotations
 
+import os
 import re
 from collections.abc import Callable, Iterable
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from tactile_grasp_controller.analysis import figures, grasp_metrics, tables
 from tactile_grasp_controller.analysis.recording import (
     DEFAULT_TOPICS,
+    WHOLE,
     BagError,
+    Part,
     TopicNames,
+    goal_times,
     read_grasps,
 )
+
+SPLIT_BYTES = 50e6  # bags larger than this are split at goals across the workers
 
 
 @dataclass
@@ -25,8 +36,71 @@ class Analysis:
     report: Path | None = None
 
 
+@dataclass
+class _Settings:
+    topics: TopicNames
+    threshold: float
+    goal: float | None
+    fmt: str
+    folder: Path
+    grasp_figures: bool
+
+
+@dataclass
+class _PartResult:
+    metrics: list = field(default_factory=list)
+    figures: list = field(default_factory=list)
+    traces: list = field(default_factory=list)  # (index into metrics, t, mean force)
+    error: str | None = None
+
+
 def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
+
+
+def _analyze_part(bag: Path, part: Part, settings: _Settings) -> _PartResult:
+    result = _PartResult()
+    try:
+        for grasp in read_grasps(bag, settings.topics, part):
+            e, m = grasp_metrics.measure(grasp, settings.threshold, settings.goal)
+            result.metrics.append(m)
+            if not m.contact:
+                continue
+            if settings.grasp_figures:
+                name = f"{_safe(bag.name.removesuffix('.bag'))}_grasp{grasp.index}.{settings.fmt}"
+                result.figures.append(
+                    figures.figure_grasp(
+                        grasp, e, settings.folder / name, settings.threshold, settings.goal
+                    )
+                )
+            if grasp.tactile.size:
+                t, f = figures.thin(grasp.tactile_t, grasp.tactile.mean(axis=1))
+                result.traces.append((len(result.metrics) - 1, t, f))
+    except BagError as error:
+        result.error = str(error)
+    return result
+
+
+def _parts(bag: Path, topics: TopicNames, workers: int) -> list[Part]:
+    """The whole bag, or for a long one about two parts per worker, split at goals."""
+    if workers < 2 or not bag.is_file() or bag.stat().st_size < SPLIT_BYTES:
+        return [WHOLE]
+    try:
+        times = goal_times(bag, topics)
+    except BagError:
+        return [WHOLE]  # the whole-bag read reports it
+    count = min(2 * workers, len(times))
+    if count < 2:
+        return [WHOLE]
+    firsts = [round(i * len(times) / count) for i in range(count)]
+    return [
+        Part(
+            start=None if i == 0 else times[first],
+            stop=times[firsts[i + 1]] if i + 1 < count else None,
+            first_index=first,
+        )
+        for i, first in enumerate(firsts)
+    ]
 
 
 def analyze(
@@ -39,33 +113,50 @@ def analyze(
     group_pattern: str | None = None,
     grasp_figures: bool = True,
     on_bag: Callable[[Path], None] | None = None,
+    workers: int | None = None,
 ) -> Analysis:
     out = Path(out)
     (out / "figures").mkdir(parents=True, exist_ok=True)
+    settings = _Settings(topics, threshold, goal, fmt, out / "figures", grasp_figures)
+    workers = workers or os.cpu_count() or 1
+    bags = [Path(b) for b in bags]
+    jobs = [(bag, part) for bag in bags for part in _parts(bag, topics, workers)]
+    remaining = {bag: sum(1 for b, _ in jobs if b == bag) for bag in bags}
+
+    def done(bag):
+        remaining[bag] -= 1
+        if on_bag and remaining[bag] == 0:
+            on_bag(bag)
+
+    if workers > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
+            futures = [pool.submit(_analyze_part, bag, part, settings) for bag, part in jobs]
+            results = []
+            for (bag, _), future in zip(jobs, futures, strict=True):
+                results.append(future.result())
+                done(bag)
+    else:
+        results = []
+        for bag, part in jobs:
+            results.append(_analyze_part(bag, part, settings))
+            done(bag)
+
     result = Analysis()
     key = tables.grouper(group_pattern)
     traces: dict[str, list] = {}
-    for bag in bags:
-        bag = Path(bag)
-        try:
-            for grasp in read_grasps(bag, topics):
-                e, m = grasp_metrics.measure(grasp, threshold, goal)
-                result.metrics.append(m)
-                if not m.contact:
-                    continue
-                if grasp_figures:
-                    name = f"{_safe(bag.name.removesuffix('.bag'))}_grasp{grasp.index}.{fmt}"
-                    result.figures.append(
-                        figures.figure_grasp(grasp, e, out / "figures" / name, threshold, goal)
-                    )
-                if grasp.tactile.size:
-                    traces.setdefault(key(m), []).append(
-                        figures.thin(grasp.tactile_t, grasp.tactile.mean(axis=1))
-                    )
-        except BagError as error:
-            result.errors.append(str(error))
-        if on_bag:
-            on_bag(bag)
+    failed = set()
+    for (bag, _), part in zip(jobs, results, strict=True):
+        for index, t, f in part.traces:
+            traces.setdefault(key(part.metrics[index]), []).append((t, f))
+        result.metrics += part.metrics
+        result.figures += part.figures
+        if part.error and bag not in failed:
+            failed.add(bag)
+            result.errors.append(part.error)
+    return _write_report(result, out, traces, threshold, fmt, key)
+
+
+def _write_report(result: Analysis, out: Path, traces, threshold, fmt, key) -> Analysis:
     summary = tables.summary(result.metrics, key)
     columns = tables.used_columns(result.metrics)
     tables.write_grasps_csv(result.metrics, out / "grasps.csv")

@@ -112,10 +112,12 @@ def events(grasp: Grasp, threshold: float = NOISE_THRESHOLD, goal: float | None 
         closure = None if None in first else max(first)
     goals = goal_forces(grasp, goal)
     reached = None
-    if goals is not None and grasp.tactile.size:
-        force = smoothed(grasp.tactile_t, grasp.tactile)
+    during = grasp.tactile_t <= grasp.end
+    if goals is not None and during.any():
+        t = grasp.tactile_t[during]
+        force = smoothed(t, grasp.tactile[during])
         within = (np.abs(force - goals) <= REACHED_TOLERANCE).all(axis=1)
-        reached = _first(grasp.tactile_t, within & (grasp.tactile_t >= (closure or 0.0)))
+        reached = _first(t, within & (t >= (closure or 0.0)))
     return GraspEvents(first, closure, reached, grasp.end)
 
 
@@ -156,17 +158,15 @@ def measure(
                 _interp_joint(grasp, finger, e.force_closure)
                 - _interp_joint(grasp, finger, e.first)
             )
-    if grasp.tactile.size:
-        force = smoothed(grasp.tactile_t, grasp.tactile)
-        during = grasp.tactile_t <= e.end
-        values["peak_force"] = float(force[during].max()) if during.any() else nan
+    # Up to the goal's end only: what follows (the release) must not leak into the smoothing.
+    during = grasp.tactile_t <= e.end
+    if during.any():
+        t, raw = grasp.tactile_t[during], grasp.tactile[during]
+        force = smoothed(t, raw)
+        values["peak_force"] = float(force.max())
         goals = goal_forces(grasp, goal)
         if goals is not None and e.force_closure is not None:
-            values.update(
-                _force_response(
-                    grasp.tactile_t, force, grasp.tactile, goals, e.force_closure, e.end
-                )
-            )
+            values.update(_force_response(t, force, raw, goals, e.force_closure, e.end))
     metrics = GraspMetrics(str(grasp.bag), grasp.index, grasp.controller, contact, **values)
     return e, metrics
 

@@ -7,7 +7,8 @@ needs are kept, one grasp at a time, so memory is bounded by the longest grasp, 
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+import functools
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -15,6 +16,7 @@ import numpy as np
 from rosbags.highlevel import AnyReader
 
 from tactile_grasp_controller import messages
+from tactile_grasp_controller.analysis import own_messages
 
 
 class BagError(RuntimeError):
@@ -93,11 +95,13 @@ class Grasp:
 
 
 def _seconds(stamp) -> float:
-    return stamp.sec + stamp.nanosec * 1e-9
+    """A time or duration of rosbags (sec, nanosec) or of genpy (secs, nsecs)."""
+    if hasattr(stamp, "nanosec"):
+        return stamp.sec + stamp.nanosec * 1e-9
+    return stamp.secs + stamp.nsecs * 1e-9
 
 
-def _duration(d) -> float:
-    return d.sec + d.nanosec * 1e-9
+_duration = _seconds
 
 
 class _Builder:
@@ -147,18 +151,39 @@ class _Builder:
         return t - self.start, rows
 
 
+def _deserialize(reader, msgtype, raw):
+    return reader.deserialize(raw, msgtype)
+
+
 def _reorder(names, values, order):
     """values by `order` (names of a first message), NaN where a name is missing."""
+    if names == order:
+        return values  # the usual case: the same order in every message
     lookup = dict(zip(names, values, strict=False))
     return [lookup.get(name, np.nan) for name in order]
 
 
-def read_grasps(path: str | Path, topics: TopicNames = DEFAULT_TOPICS) -> Iterator[Grasp]:
-    """The grasps of one bag, in order. Raises BagError for a bag that cannot be read or
-    lacks what every analysis needs (a goal and forces)."""
+@dataclass(frozen=True)
+class Part:
+    """The grasps of a bag from the goal at `start` (ns, bag time) to the one at `stop`
+    (exclusive; None: the end), numbered from `first_index`."""
+
+    start: int | None = None
+    stop: int | None = None
+    first_index: int = 0
+
+
+WHOLE = Part()
+
+
+def read_grasps(
+    path: str | Path, topics: TopicNames = DEFAULT_TOPICS, part: Part = WHOLE
+) -> Iterator[Grasp]:
+    """The grasps of one bag (or of one part of it), in order. Raises BagError for a bag that
+    cannot be read or lacks what every analysis needs (a goal and forces)."""
     path = Path(path)
     try:
-        yield from _read(path, topics)
+        yield from _read(path, topics, part)
     except BagError:
         raise
     except Exception as error:  # rosbags raises many kinds on corrupt data: one line each
@@ -166,7 +191,18 @@ def read_grasps(path: str | Path, topics: TopicNames = DEFAULT_TOPICS) -> Iterat
         raise BagError(f"{path}: cannot be read: {reason.splitlines()[0]}") from error
 
 
-def _read(path: Path, topics: TopicNames) -> Iterator[Grasp]:
+def goal_times(path: str | Path, topics: TopicNames = DEFAULT_TOPICS) -> list[int]:
+    """Bag times (ns) of every goal: where a long bag can be split into parts."""
+    try:
+        with AnyReader([Path(path)], default_typestore=messages.typestore()) as reader:
+            goals = [c for c in reader.connections if c.topic in (topics.goal, topics.command)]
+            return [t for _, t, _ in reader.messages(connections=goals)] if goals else []
+    except Exception as error:
+        reason = str(error) or type(error).__name__
+        raise BagError(f"{path}: cannot be read: {reason.splitlines()[0]}") from error
+
+
+def _read(path: Path, topics: TopicNames, part: Part) -> Iterator[Grasp]:
     if not path.exists():
         raise BagError(f"{path}: no such file")
     if path.name.endswith(".active"):
@@ -195,52 +231,79 @@ def _read(path: Path, topics: TopicNames) -> Iterator[Grasp]:
                 f"{path}: no forces recorded (neither {topics.tactile} nor {topics.grasp_state})"
             )
         connections = [c for c in reader.connections if c.topic in wanted]
-        current: _Builder | None = None
-        index = 0
-        last_time = 0.0
-        for connection, timestamp, raw in reader.messages(connections=connections):
-            t = timestamp * 1e-9
-            last_time = t
-            topic = connection.topic
-            if topic in (topics.goal, topics.command):
-                msg = reader.deserialize(raw, connection.msgtype)
-                trajectory = msg.goal.trajectory if topic == topics.goal else msg
-                if current is not None:
-                    yield current.grasp(t)
-                    index += 1
-                current = _Builder(path, index, t, trajectory)
-                continue
-            if current is None:
-                continue  # before the first goal: not part of a grasp
-            msg = reader.deserialize(raw, connection.msgtype)
-            if topic == topics.result:
-                current.result = int(msg.result.error_code)
-                current.end = t
-            elif topic == topics.tactile:
-                if not current.sensors:
-                    current.sensors = list(msg.names)
-                stamp = _seconds(msg.header.stamp) or t
-                current.tactile.add(stamp, _reorder(msg.names, msg.forces, current.sensors))
-            elif topic == topics.joint_states:
-                if not current.joints:
-                    current.joints = list(msg.name)
-                current.joint.add(t, _reorder(msg.name, msg.position, current.joints))
-            elif topic == topics.controller_state:
-                if not current.joints:
-                    current.joints = list(msg.joint_names)
-                current.desired.add(
-                    t, _reorder(msg.joint_names, msg.desired.positions, current.joints)
+
+        # Per connection: this package's own high-rate messages decoded directly (when the
+        # bag's definition is ours), everything else by rosbags.
+        decode = {}
+        for c in connections:
+            direct = own_messages.decoder_for(c.msgtype, c.digest)
+            decode[c.id] = direct or functools.partial(_deserialize, reader, c.msgtype)
+
+        def stream():
+            for connection, timestamp, raw in reader.messages(
+                connections=connections, start=part.start, stop=part.stop
+            ):
+                yield (
+                    connection.topic,
+                    timestamp * 1e-9,
+                    functools.partial(decode[connection.id], raw),
                 )
-            elif topic == topics.grasp_state:
-                if not current.sensors:
-                    current.sensors = list(msg.sensor_names)
-                contact = _reorder(msg.sensor_names, msg.contact, current.sensors)
-                goal = _reorder(msg.sensor_names, msg.goal, current.sensors)
-                current.state.add(
-                    t, [*contact, *goal, float(msg.force_closure), float(msg.outcome)]
-                )
-                current.state_force.add(t, _reorder(msg.sensor_names, msg.force, current.sensors))
-            elif topic == topics.object:
-                current.object.add(t, [msg.position, msg.rest_diameter])
-        if current is not None:
-            yield current.grasp(last_time)
+
+        end = part.stop * 1e-9 if part.stop is not None else None
+        yield from segment(path, stream(), topics, part.first_index, end)
+
+
+def segment(
+    path: Path,
+    stream: Iterable[tuple[str, float, Callable]],
+    topics: TopicNames,
+    first_index: int = 0,
+    end: float | None = None,
+):
+    """Grasps from (topic, bag time s, deserialize) in time order; `deserialize()` gives the
+    message, so that nothing before the first goal is deserialised. Any bag reader can feed
+    it (the benchmark feeds it from Debian's rosbag). `end`: the bag time (s) at which the
+    last grasp ends when no result or next goal ends it first (a part's end)."""
+    current: _Builder | None = None
+    index = first_index
+    last_time = 0.0
+    for topic, t, deserialize in stream:
+        last_time = t
+        if topic in (topics.goal, topics.command):
+            msg = deserialize()
+            trajectory = msg.goal.trajectory if topic == topics.goal else msg
+            if current is not None:
+                yield current.grasp(t)
+                index += 1
+            current = _Builder(path, index, t, trajectory)
+            continue
+        if current is None:
+            continue  # before the first goal: not part of a grasp
+        msg = deserialize()
+        if topic == topics.result:
+            current.result = int(msg.result.error_code)
+            current.end = t
+        elif topic == topics.tactile:
+            if not current.sensors:
+                current.sensors = list(msg.names)
+            stamp = _seconds(msg.header.stamp) or t
+            current.tactile.add(stamp, _reorder(msg.names, msg.forces, current.sensors))
+        elif topic == topics.joint_states:
+            if not current.joints:
+                current.joints = list(msg.name)
+            current.joint.add(t, _reorder(msg.name, msg.position, current.joints))
+        elif topic == topics.controller_state:
+            if not current.joints:
+                current.joints = list(msg.joint_names)
+            current.desired.add(t, _reorder(msg.joint_names, msg.desired.positions, current.joints))
+        elif topic == topics.grasp_state:
+            if not current.sensors:
+                current.sensors = list(msg.sensor_names)
+            contact = _reorder(msg.sensor_names, msg.contact, current.sensors)
+            goal = _reorder(msg.sensor_names, msg.goal, current.sensors)
+            current.state.add(t, [*contact, *goal, float(msg.force_closure), float(msg.outcome)])
+            current.state_force.add(t, _reorder(msg.sensor_names, msg.force, current.sensors))
+        elif topic == topics.object:
+            current.object.add(t, [msg.position, msg.rest_diameter])
+    if current is not None:
+        yield current.grasp(end if end is not None else last_time)
