@@ -4,3 +4,4 @@ float64 position             # m, centre along the gripper's closing axis, + tow
 float64 rest_diameter        # m, the diameter it would have if released now
 float64 external_force       # N, applied by the simulated disturbance along +y
 float64[] contact_forces     # N, true normal force at each fingertip (left, right)
+float64 gap                  # m, between the fingertips' sensing surfaces: the held diameter

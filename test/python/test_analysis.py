@@ -250,3 +250,26 @@ def test_a_long_bag_split_across_workers_gives_the_same_grasps(tmp_path, monkeyp
     assert [comparable(m) for m in split.metrics] == [comparable(m) for m in whole.metrics]
     # The grasps differ (forces scaled per grasp), so a shifted split would show.
     assert len({round(m.peak_force, 6) for m in whole.metrics}) == 9
+
+
+def test_a_goal_change_within_a_grasp_is_measured_as_a_step(tmp_path):
+    bag = sb.BagBuilder(tmp_path / "step.bag")
+    bag.goal(0.0, [0.0, 0.0])
+    for k in range(601):
+        t = k * 0.01
+        goal = 1.0 if t < 2.0 else 2.0
+        value = 0.0 if t < 0.5 else (1.0 if t < 2.0 else (2.2 if t < 2.5 else 2.0))
+        bag.tactile(t, [value, value])
+        bag.grasp_state(t, [value, value], [t >= 0.5] * 2, t >= 0.5, goal=goal)
+    bag.close()
+    [grasp] = list(recording.read_grasps(tmp_path / "step.bag"))
+    [step] = grasp_metrics.goal_steps(grasp)
+    assert step.time == pytest.approx(2.0, abs=1e-6)
+    assert step.goal == pytest.approx(2.0)
+    assert step.overshoot == pytest.approx(0.1, abs=1e-6)
+    assert step.settling == pytest.approx(0.5, abs=0.03)  # the 50 ms smoothing's edge
+    _, m = grasp_metrics.measure(grasp)
+    assert m.step_overshoot == pytest.approx(0.1, abs=1e-6)
+    # Judged only until `until`: a step still outside its band then has not settled.
+    [early] = grasp_metrics.goal_steps(grasp, until=2.3)
+    assert math.isnan(early.settling)

@@ -38,7 +38,7 @@ def test_invalid_setups_are_rejected():
 def test_tactile_grasp_reaches_its_goal_and_succeeds():
     run = run_grasp(GraspSetup(GLASS_BOTTLE, duration=10.0))
     assert run.outcome[-1] == 1
-    assert np.all(np.abs(metrics.smoothed(run.force)[-1] - 2.0) < 0.1)
+    assert np.all(np.abs(metrics.smoothed(run)[-1] - 2.0) < 0.1)
 
 
 def test_bottle_is_barely_moved_by_the_tactile_controller(experiment2):

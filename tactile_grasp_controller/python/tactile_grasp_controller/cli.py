@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import argparse
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 from tqdm import tqdm
 
-from tactile_grasp_controller.analysis import analyze, grasp_metrics
+from tactile_grasp_controller.analysis import analyze, figures, grasp_metrics
 from tactile_grasp_controller.analysis.recording import TopicNames
 from tactile_grasp_controller.simulation import experiments, report
 from tactile_grasp_controller.simulation.bag_writer import write_bag
@@ -24,11 +25,15 @@ def _simulate_experiments(names: list[str], out: Path, trials: int, bags: bool) 
         for name in names:
             bar.set_postfix_str(name)
             results[name] = experiments.run_experiment(name, trials, lambda _: bar.update(1))
-    if bags:
+    # The report is measured from the bags, as a robot's recordings would be; without
+    # --no-bags they stay in out/bags for `tactile-grasp analyze`.
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = out / "bags" if bags else Path(scratch)
+        paths = {}
         trials_all = [t for r in results.values() for t in r.trials]
         for trial in tqdm(trials_all, desc="writing bags", unit="bag", file=sys.stderr):
-            write_bag(trial.run, out / "bags" / f"{trial.name.replace('/', '_')}.bag")
-    return report.write_report(results, out)
+            paths[trial.name] = write_bag(trial.run, folder / f"{trial.name.replace('/', '_')}.bag")
+        return report.write_report(results, paths, out)
 
 
 def _simulate_grasp(args) -> Path:
@@ -47,7 +52,15 @@ def _simulate_grasp(args) -> Path:
     run = run_grasp(setup)
     name = f"grasp_{args.object}_{args.controller}_seed{args.seed}"
     bag = write_bag(run, args.out / "bags" / f"{name}.bag")
-    figure = report.figure_grasp({args.controller: run}, args.out / f"{name}.png", name)
+    analysed = report.analyse_bag(bag, args.goal if args.controller == "baseline" else None)
+    figure = figures.figure_grasp(
+        analysed.grasp,
+        analysed.events,
+        args.out / f"{name}.png",
+        grasp_metrics.NOISE_THRESHOLD,
+        args.goal,
+        name,
+    )
     print(
         f"object moved {run.displacement * 1e3:+.1f} mm; held diameter "
         f"{run.gap_at_end * 1e3:.1f} mm; final forces {run.force[-1, 0]:.2f} / "

@@ -203,6 +203,7 @@ int main(int argc, char** argv) {
       object_msg.rest_diameter = plant.restDiameter();
       object_msg.contact_forces[0] = plant.contactForce(0);
       object_msg.contact_forces[1] = plant.contactForce(1);
+      object_msg.gap = plant.gap();
       object_pub.publish(object_msg);
     }
     loop.sleep();

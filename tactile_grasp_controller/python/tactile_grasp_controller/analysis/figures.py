@@ -50,45 +50,68 @@ def figure_grasp(
     title: str | None = None,
 ) -> Path:
     """Forces with f_goal and f_theta; commanded and actual joint positions; event lines."""
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
-    for s, name in enumerate(grasp.sensors):
-        top.plot(grasp.tactile_t, grasp.tactile[:, s], color=COLORS[s % 5], lw=0.8, label=name)
-    goals = goal_forces(grasp, goal)
-    if goals is not None:
-        for value in sorted(set(np.round(goals, 6))):
-            top.axhline(value, color="k", lw=0.8, label=f"f_goal {value:g} N")
-    top.axhline(threshold, color="0.5", lw=0.8, ls=":", label=f"f_theta {threshold:g} N")
-    top.set_ylabel("force [N]")
-    top.legend(fontsize=7, loc="upper right")
-    for j, name in enumerate(grasp.joints):
-        color = COLORS[j % 5]
-        if grasp.joint_t.size:
-            bottom.plot(
-                grasp.joint_t,
-                grasp.joint_position[:, j] * 1e3,
-                color=color,
-                lw=1.0,
-                label=f"{name} actual",
-            )
-        if grasp.desired_t.size:
-            bottom.plot(
-                grasp.desired_t,
-                grasp.desired[:, j] * 1e3,
-                color=color,
-                lw=0.8,
-                ls="--",
-                label=f"{name} commanded",
-            )
-    bottom.set_ylabel("joint position [mm]")
-    bottom.set_xlabel("time since the goal [s]")
-    bottom.legend(fontsize=7, loc="upper right")
-    for ax in (top, bottom):
-        event_lines(ax, e)
-        ax.grid(alpha=0.3)
-        ax.set_xlim(0.0, max(e.end, 1e-3))
-    fig.suptitle(
-        title or f"{grasp.bag.name}, grasp {grasp.index} ({grasp.controller})", fontsize=10
+    title = title or f"{grasp.bag.name}, grasp {grasp.index} ({grasp.controller})"
+    return figure_grasps([(grasp, e, None)], path, threshold, goal, title)
+
+
+def figure_grasps(
+    columns: list[tuple[Grasp, GraspEvents, str | None]],
+    path: Path,
+    threshold: float,
+    goal: float | None = None,
+    title: str = "",
+) -> Path:
+    """The paper's Fig. 4, one column per grasp (e.g. the stock JTC beside the tactile
+    controller): forces with f_goal and f_theta above, commanded and actual joint positions
+    below, dashed lines at the events."""
+    fig, axes = plt.subplots(
+        2,
+        len(columns),
+        figsize=(7 if len(columns) == 1 else 5.5 * len(columns), 6),
+        sharex=True,
+        squeeze=False,
     )
+    for col, (grasp, e, label) in enumerate(columns):
+        top, bottom = axes[0, col], axes[1, col]
+        for s, name in enumerate(grasp.sensors):
+            top.plot(grasp.tactile_t, grasp.tactile[:, s], color=COLORS[s % 5], lw=0.8, label=name)
+        goals = goal_forces(grasp, goal)
+        if goals is not None:
+            for value in sorted(set(np.round(goals, 6))):
+                top.axhline(value, color="k", lw=0.8, label=f"f_goal {value:g} N")
+        top.axhline(threshold, color="0.5", lw=0.8, ls=":", label=f"f_theta {threshold:g} N")
+        top.set_ylabel("force [N]")
+        top.legend(fontsize=7, loc="upper right")
+        if label:
+            top.set_title(label, fontsize=10)
+        for j, name in enumerate(grasp.joints):
+            color = COLORS[j % 5]
+            if grasp.joint_t.size:
+                bottom.plot(
+                    grasp.joint_t,
+                    grasp.joint_position[:, j] * 1e3,
+                    color=color,
+                    lw=1.0,
+                    label=f"{name} actual",
+                )
+            if grasp.desired_t.size:
+                bottom.plot(
+                    grasp.desired_t,
+                    grasp.desired[:, j] * 1e3,
+                    color=color,
+                    lw=0.8,
+                    ls="--",
+                    label=f"{name} commanded",
+                )
+        bottom.set_ylabel("joint position [mm]")
+        bottom.set_xlabel("time since the goal [s]")
+        bottom.legend(fontsize=7, loc="upper right")
+        for ax in (top, bottom):
+            event_lines(ax, e)
+            ax.grid(alpha=0.3)
+            ax.set_xlim(0.0, max(e.end, 1e-3))
+    if title:
+        fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

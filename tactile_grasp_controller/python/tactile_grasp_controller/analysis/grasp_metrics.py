@@ -11,7 +11,9 @@ joint between its contact and force closure (what pushes an object when nothing 
 on the forces smoothed over 50 ms: peak, rise time (10 % to 90 % of the goal after closure),
 overshoot, 5 % settling time after closure, and the steady-state error's mean and standard
 deviation over the last second before the goal's end (on the raw forces). With the
-simulation's ground truth: the object's displacement and its diameter at rest.
+simulation's ground truth: the object's displacement, its diameter at rest and as held. After
+each change of the goal within a grasp (HOLD mode, a service call): the overshoot and the
+settling time of the new goal.
 """
 
 from __future__ import annotations
@@ -58,8 +60,11 @@ class GraspMetrics:
     settling_time: float  # s after force closure
     steady_error_mean: float  # N, force - goal
     steady_error_std: float  # N
+    step_overshoot: float  # fraction, the largest after a goal change within the grasp
+    step_settling: float  # s, the longest after a goal change
     object_displacement: float  # m, simulation only
     rest_diameter: float  # m, simulation only
+    held_diameter: float  # m, simulation only: the gap between the fingertips at the end
 
     def row(self) -> dict:
         return asdict(self)
@@ -140,13 +145,17 @@ def measure(
         settling_time=nan,
         steady_error_mean=nan,
         steady_error_std=nan,
+        step_overshoot=nan,
+        step_settling=nan,
         object_displacement=nan,
         rest_diameter=nan,
+        held_diameter=nan,
     )
     if grasp.object_t is not None and grasp.object_position.size:
         values["object_displacement"] = float(
             abs(grasp.object_position[-1] - grasp.object_position[0])
         )
+        values["held_diameter"] = float(grasp.object_gap[-1])
         values["rest_diameter"] = float(grasp.rest_diameter[-1])
     contact = e.first is not None
     if contact:
@@ -167,8 +176,65 @@ def measure(
         goals = goal_forces(grasp, goal)
         if goals is not None and e.force_closure is not None:
             values.update(_force_response(t, force, raw, goals, e.force_closure, e.end))
+    steps = goal_steps(grasp)
+    if steps:
+        values["step_overshoot"] = max(step.overshoot for step in steps)
+        values["step_settling"] = max(step.settling for step in steps)
     metrics = GraspMetrics(str(grasp.bag), grasp.index, grasp.controller, contact, **values)
     return e, metrics
+
+
+def step_response(
+    t: np.ndarray,
+    force: np.ndarray,
+    goals: np.ndarray,
+    start: float,
+    until: float,
+    rising: bool = True,
+) -> tuple[float, float]:
+    """Overshoot (fraction of the goal beyond it, in the step's direction, >= 0) and the 5 %
+    settling time after `start` (NaN: still outside at `until`) of forces (samples x sensors)
+    after a step to `goals`, within [start, until]."""
+    window = (t >= start) & (t <= until)
+    tt, ff = t[window], force[window]
+    if tt.size < 2:
+        return math.nan, math.nan
+    beyond = ff / goals - 1.0 if rising else 1.0 - ff / goals
+    overshoot = max(0.0, float(beyond.max()))
+    outside = np.flatnonzero((np.abs(ff - goals) > SETTLE_BAND * goals).any(axis=1))
+    if outside.size and outside[-1] == tt.size - 1:
+        return overshoot, math.nan  # never settled
+    return overshoot, float(tt[outside[-1]] - start) if outside.size else 0.0
+
+
+@dataclass
+class GoalStep:
+    time: float  # s since the goal: the controller's goal changed (a service call)
+    goal: float  # N, the new goal (mean over sensors)
+    overshoot: float  # fraction of the new goal
+    settling: float  # s after the step
+
+
+def goal_steps(grasp: Grasp, until: float | None = None) -> list[GoalStep]:
+    """The responses to goal changes within a grasp (the paper's experiment 3), on the
+    smoothed measured forces, each judged until the next change, `until` or the end."""
+    if grasp.goal_force is None or grasp.state_t.size < 2 or not grasp.tactile.size:
+        return []
+    changes = np.flatnonzero((np.diff(grasp.goal_force, axis=0) != 0).any(axis=1)) + 1
+    times = [float(grasp.state_t[i]) for i in changes]
+    force = smoothed(grasp.tactile_t, grasp.tactile)
+    steps = []
+    for k, i in enumerate(changes):
+        stop = min(
+            x
+            for x in (times[k + 1] if k + 1 < len(times) else grasp.end, until, grasp.end)
+            if x is not None
+        )
+        goals = grasp.goal_force[i]
+        rising = bool((goals >= grasp.goal_force[i - 1]).all())
+        overshoot, settling = step_response(grasp.tactile_t, force, goals, times[k], stop, rising)
+        steps.append(GoalStep(times[k], float(np.mean(goals)), overshoot, settling))
+    return steps
 
 
 def _slowest(times: list[float | None]) -> float:
@@ -186,16 +252,13 @@ def _force_response(t, force, raw, goals, closure, end):
     # The slowest sensor decides: every sensor has to get there.
     low = _slowest([_first(tt, ff[:, s] >= 0.1 * goals[s]) for s in range(len(goals))])
     high = _slowest([_first(tt, ff[:, s] >= 0.9 * goals[s]) for s in range(len(goals))])
-    outside = np.flatnonzero((np.abs(ff - goals) > SETTLE_BAND * goals).any(axis=1))
-    settling = float(tt[outside[-1]] - closure) if outside.size else 0.0
-    if outside.size and outside[-1] == tt.size - 1:
-        settling = math.nan  # never settled
+    overshoot, settling = step_response(tt, ff, goals, closure, end)
     steady = tt >= end - STEADY_WINDOW
     error = (rr[steady] - goals).ravel()
     return dict(
         goal_force=goal,
         rise_time=float(high - low) if not math.isnan(high) else math.nan,
-        overshoot=max(0.0, float((ff / goals).max()) - 1.0),
+        overshoot=overshoot,
         settling_time=settling,
         steady_error_mean=float(error.mean()) if error.size else math.nan,
         steady_error_std=float(error.std(ddof=1)) if error.size > 1 else math.nan,

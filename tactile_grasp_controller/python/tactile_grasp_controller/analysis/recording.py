@@ -88,6 +88,7 @@ class Grasp:
     object_t: np.ndarray = None  # the simulation's ground truth, if present
     object_position: np.ndarray = None
     rest_diameter: np.ndarray = None
+    object_gap: np.ndarray = None  # m, between the fingertips
 
     @property
     def controller(self) -> str:
@@ -144,6 +145,7 @@ class _Builder:
         object_t, obj = self._relative(self.object)
         if object_t.size:
             g.object_t, g.object_position, g.rest_diameter = object_t, obj[:, 0], obj[:, 1]
+            g.object_gap = obj[:, 2]
         return g
 
     def _relative(self, series: _Series):
@@ -304,6 +306,7 @@ def segment(
             current.state.add(t, [*contact, *goal, float(msg.force_closure), float(msg.outcome)])
             current.state_force.add(t, _reorder(msg.sensor_names, msg.force, current.sensors))
         elif topic == topics.object:
-            current.object.add(t, [msg.position, msg.rest_diameter])
+            # `gap` is newer than the first simulated bags: NaN where it is missing.
+            current.object.add(t, [msg.position, msg.rest_diameter, getattr(msg, "gap", np.nan)])
     if current is not None:
         yield current.grasp(end if end is not None else last_time)

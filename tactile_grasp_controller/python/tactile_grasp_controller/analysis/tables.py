@@ -19,12 +19,15 @@ COLUMNS = (
     ("travel_after_first_contact", "travel after 1st contact [mm]", 1e3, 1),
     ("object_displacement", "object displacement [mm]", 1e3, 1),
     ("rest_diameter", "diameter at rest [mm]", 1e3, 1),
+    ("held_diameter", "held diameter [mm]", 1e3, 1),
     ("peak_force", "peak force [N]", 1.0, 2),
     ("overshoot", "overshoot [%]", 100.0, 1),
     ("rise_time", "rise 10-90 % [s]", 1.0, 2),
     ("settling_time", "settling 5 % [s]", 1.0, 2),
     ("steady_error_mean", "steady error [N]", 1.0, 3),
     ("steady_error_std", "steady error std [N]", 1.0, 3),
+    ("step_overshoot", "goal step overshoot [%]", 100.0, 1),
+    ("step_settling", "goal step settling [s]", 1.0, 2),
 )
 
 SUFFIX = re.compile(r"[_-](seed|trial|run)\d+$")

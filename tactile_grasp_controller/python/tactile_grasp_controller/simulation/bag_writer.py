@@ -149,6 +149,7 @@ def write_bag(run: GraspRun, path: Path) -> Path:
                     rest_diameter=float(run.rest_diameter),
                     external_force=float(run.external_force[i]),
                     contact_forces=run.force[i].astype(np.float64),
+                    gap=float(run.gap[i]),
                 ),
             )
             if tactile:

@@ -68,6 +68,7 @@ class GraspRun:
     object_position: np.ndarray  # m
     effort: np.ndarray  # N, servo effort per finger
     external_force: np.ndarray  # N, on the object
+    gap: np.ndarray  # m, between the fingertips
     rest_diameter: float = 0.0  # m, after release
     gap_at_end: float = 0.0  # m, between the fingertips at the end
 
@@ -161,6 +162,7 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
     events = np.zeros(n, dtype=np.uint32)
     object_position = np.zeros(n)
     external = np.zeros(n)
+    gap = np.zeros(n)
     time = np.arange(n) * CONTROL_DT
     current_goal = setup.goal_force
 
@@ -205,6 +207,7 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
         rec["effort"][i] = [plant.effort(0), plant.effort(1)]
         object_position[i] = plant.object_position
         external[i] = push
+        gap[i] = plant.gap
 
     return GraspRun(
         setup=setup,
@@ -218,6 +221,7 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
         events=events,
         object_position=object_position,
         external_force=external,
+        gap=gap,
         rest_diameter=plant.rest_diameter,
         gap_at_end=plant.gap,
         **rec,
