@@ -37,6 +37,4 @@ def events(run: GraspRun, threshold: float = NOISE_THRESHOLD) -> GraspEvents:
 
 def step_response(run: GraspRun, step_time: float, goal: float, until: float):
     """Overshoot (fraction) and 5 % settling time (s) of the true forces after a goal step."""
-    return grasp_metrics.step_response(
-        run.time, smoothed(run), np.full(2, goal), step_time, until
-    )
+    return grasp_metrics.step_response(run.time, smoothed(run), np.full(2, goal), step_time, until)
