@@ -2,7 +2,7 @@
 # Runs benchmark/plugin_benchmark.cpp: starts a private ROS master, loads the parameters of the
 # JTC-equivalence rostest, runs the benchmark, stops the master. Needs ros_control (the binary is
 # only built with it) and this package's build sourced.
-set -euo pipefail
+set -eo pipefail  # -u: catkin's setup.bash reads unset variables
 cd "$(dirname "$0")/.."
 binary=build/devel/lib/tactile_grasp_controller/plugin_benchmark
 if [ ! -x "$binary" ]; then
@@ -10,12 +10,7 @@ if [ ! -x "$binary" ]; then
   exit 0
 fi
 export PATH="/usr/bin:${PATH}"
-source build/devel/setup.bash
-export ROS_MASTER_URI=http://127.0.0.1:11399
-rosmaster --core -p 11399 >/dev/null 2>&1 &
-master=$!
-trap 'kill $master 2>/dev/null || true' EXIT
-until rosparam list >/dev/null 2>&1; do sleep 0.1; done
+source tools/private_master.sh 11399
 rosparam set -t urdf/tiago_tactile_gripper.urdf robot_description
 for ns in tactile_controller plain_jtc; do
   rosparam set "$ns/joints" "[gripper_left_finger_joint, gripper_right_finger_joint]"
