@@ -157,11 +157,13 @@ def test_a_new_user_calibrates_the_fake_bench_end_to_end(tmp_path, capsys):
     assert scales == pytest.approx([0.21 / 33.22e-6] * 2, rel=0.01)
     thresholds = [s.noise_threshold for s in calibration.sensors]
     assert all(0.1 < t < 0.3 for t in thresholds)  # the paper's f_theta is 0.21 N
-    assert cli.main(["sensitivity", "--scripted", "--sensor", "left", *common]) == 0
+    assert cli.main(["sensitivity", "--scripted", *common]) == 0  # every sensor in turn
     out = capsys.readouterr().out
-    line = next(x for x in out.splitlines() if x.startswith("first-touch sensitivity"))
-    sensitivity = float(line.split(":")[1].split()[0])
-    assert 0.25 < sensitivity < 0.45  # the paper found 0.35 N and 0.38 N
+    lines = [x for x in out.splitlines() if x.startswith("first-touch sensitivity")]
+    assert [x.split("'")[1] for x in lines] == ["left", "right"]
+    for line in lines:
+        sensitivity = float(line.split(":")[1].split()[0])
+        assert 0.25 < sensitivity < 0.45  # the paper found 0.35 N and 0.38 N
 
 
 def test_sensitivity_with_nothing_heavy_enough_exits_1(tmp_path, capsys):

@@ -136,22 +136,9 @@ def run_scale(args) -> int:
     return 0
 
 
-def run_sensitivity(args) -> int:
-    calibration = _load(args.calibration)
-    index = _sensor_index(calibration, args.sensor)
+def _sensitivity_of(args, device, clock, calibration, index, threshold, masses):
+    """The coin procedure on one sensor; returns its SensitivityResult."""
     sensor = calibration.sensors[index]
-    # The controller uses one f_theta for all sensors: the largest recommended one.
-    recommended = [s.noise_threshold for s in calibration.sensors if s.noise_threshold]
-    threshold = args.threshold or (max(recommended) if recommended else 0.21)
-    if args.scripted:
-        args.device = "fake"
-    device, clock = _open_device(args, calibration)
-    masses = (
-        [(f"{g:g} g", g * 1e-3) for g in args.grams]
-        if args.grams
-        else procedures.coin_masses(args.coins)
-    )
-
     bar = None
 
     def add_load(label, total):
@@ -159,12 +146,13 @@ def run_sensitivity(args) -> int:
         if bar is not None:
             bar.close()
         if args.device == "fake":
+            device.loads = [0.0] * len(device.loads)
             device.loads[index] = total
         else:
-            _prompt(f"add {label} on sensor '{args.sensor}' (total {total:.3f} N), hands off")
+            _prompt(f"add {label} on sensor '{sensor.name}' (total {total:.3f} N), hands off")
         bar = tqdm(
             total=args.hold,
-            desc=f"{label} ({total:.3f} N) above f_theta",
+            desc=f"{sensor.name}: {label} ({total:.3f} N) above f_theta",
             bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s",
         )
 
@@ -178,26 +166,57 @@ def run_sensitivity(args) -> int:
             bar.update(held - bar.n)
 
     try:
-        result = procedures.find_sensitivity(
+        return procedures.find_sensitivity(
             masses, add_load, samples, threshold, args.hold, args.settle, progress
         )
     finally:
         if bar is not None:
             bar.close()
+
+
+def run_sensitivity(args) -> int:
+    calibration = _load(args.calibration)
+    names = args.sensor.split(",") if args.sensor else calibration.names
+    indices = [_sensor_index(calibration, name) for name in names]
+    # The controller uses one f_theta for all sensors: the largest recommended one.
+    recommended = [s.noise_threshold for s in calibration.sensors if s.noise_threshold]
+    threshold = args.threshold or (max(recommended) if recommended else 0.21)
+    if args.scripted:
+        args.device = "fake"
+    masses = (
+        [(f"{g:g} g", g * 1e-3) for g in args.grams]
+        if args.grams
+        else procedures.coin_masses(args.coins)
+    )
+    device, clock = _open_device(args, calibration)
+    results = {}
+    try:
+        for index in indices:
+            if index != indices[0] and args.device != "fake":
+                _prompt(f"take the coins off; next: sensor '{calibration.names[index]}'")
+            results[calibration.names[index]] = _sensitivity_of(
+                args, device, clock, calibration, index, threshold, masses
+            )
+    finally:
         device.close()
-    print(f"\nsensor '{args.sensor}', f_theta {threshold:.3f} N, held {args.hold:g} s")
-    print("| added | load [N] | held [s] | lowest reading [N] | passed |")
-    print("| --- | --- | --- | --- | --- |")
-    for t in result.trials:
-        print(
-            f"| {t.label} | {t.load:.3f} | {t.held:.1f} | {t.min_force:.3f} | "
-            f"{'yes' if t.passed else 'no'} |"
-        )
-    if result.sensitivity is None:
-        print("no load stayed above f_theta: add heavier coins (--coins) or check the sensor")
-        return 1
-    print(f"first-touch sensitivity of '{args.sensor}': {result.sensitivity:.2f} N")
-    return 0
+    code = 0
+    for name, result in results.items():
+        print(f"\nsensor '{name}', f_theta {threshold:.3f} N, held {args.hold:g} s")
+        print("| added | load [N] | held [s] | lowest reading [N] | passed |")
+        print("| --- | --- | --- | --- | --- |")
+        for t in result.trials:
+            print(
+                f"| {t.label} | {t.load:.3f} | {t.held:.1f} | {t.min_force:.3f} | "
+                f"{'yes' if t.passed else 'no'} |"
+            )
+    print()
+    for name, result in results.items():
+        if result.sensitivity is None:
+            print(f"'{name}': no load stayed above f_theta: add heavier coins or check it")
+            code = 1
+        else:
+            print(f"first-touch sensitivity of '{name}': {result.sensitivity:.2f} N")
+    return code
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -234,7 +253,7 @@ def build_parser() -> argparse.ArgumentParser:
     scale.set_defaults(run=run_scale)
 
     sens = commands.add_parser("sensitivity", parents=[common], help="the coin procedure")
-    sens.add_argument("--sensor", required=True)
+    sens.add_argument("--sensor", help="name, or comma-separated names; default: every sensor")
     sens.add_argument(
         "--coins",
         type=lambda s: s.split(","),
