@@ -243,7 +243,7 @@ def test_a_long_bag_split_across_workers_gives_the_same_grasps(tmp_path, monkeyp
     path = sb.write_grasps_bag(tmp_path / "long.bag", count=9)
     whole = analyze.analyze([path], tmp_path / "one", grasp_figures=False, workers=1)
     monkeypatch.setattr(analyze, "SPLIT_BYTES", 1)  # split even this small bag
-    parts = analyze._parts(path, recording.DEFAULT_TOPICS, workers=2)
+    parts = analyze._parts(path, recording.DEFAULT_TOPICS, workers=2)  # listed in-process
     assert len(parts) == 4 and parts[0].start is None and parts[-1].stop is None
     split = analyze.analyze([path], tmp_path / "two", grasp_figures=False, workers=2)
     assert [m.grasp for m in split.metrics] == list(range(9))

@@ -81,12 +81,17 @@ def _analyze_part(bag: Path, part: Part, settings: _Settings) -> _PartResult:
     return result
 
 
-def _parts(bag: Path, topics: TopicNames, workers: int) -> list[Part]:
-    """The whole bag, or for a long one about two parts per worker, split at goals."""
-    if workers < 2 or not bag.is_file() or bag.stat().st_size < SPLIT_BYTES:
+def _is_long(bag: Path) -> bool:
+    return bag.is_file() and bag.stat().st_size >= SPLIT_BYTES
+
+
+def _parts(bag: Path, topics: TopicNames, workers: int, pool=None) -> list[Part]:
+    """The whole bag, or for a long one about two parts per worker, split at goals. The goals
+    are listed in `pool` when given, so that this process never holds the bag's index."""
+    if workers < 2 or not _is_long(bag):
         return [WHOLE]
     try:
-        times = goal_times(bag, topics)
+        times = pool.submit(goal_times, bag, topics).result() if pool else goal_times(bag, topics)
     except BagError:
         return [WHOLE]  # the whole-bag read reports it
     count = min(2 * workers, len(times))
@@ -120,7 +125,9 @@ def analyze(
     settings = _Settings(topics, threshold, goal, fmt, out / "figures", grasp_figures)
     workers = workers or os.cpu_count() or 1
     bags = [Path(b) for b in bags]
-    jobs = [(bag, part) for bag in bags for part in _parts(bag, topics, workers)]
+    parallel = workers > 1 and (len(bags) > 1 or any(_is_long(b) for b in bags))
+    pool = ProcessPoolExecutor(max_workers=workers) if parallel else None
+    jobs = [(bag, part) for bag in bags for part in _parts(bag, topics, workers, pool)]
     remaining = {bag: sum(1 for b, _ in jobs if b == bag) for bag in bags}
 
     def done(bag):
@@ -128,8 +135,8 @@ def analyze(
         if on_bag and remaining[bag] == 0:
             on_bag(bag)
 
-    if workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
+    if pool is not None:
+        with pool:
             futures = [pool.submit(_analyze_part, bag, part, settings) for bag, part in jobs]
             results = []
             for (bag, _), future in zip(jobs, futures, strict=True):
