@@ -6,6 +6,7 @@ import csv
 import importlib.util
 import math
 import os
+import random
 import subprocess
 import sys
 
@@ -198,7 +199,7 @@ def empty(tmp_path):
 def corrupt(tmp_path):
     path = sb.write_grasp_bag(tmp_path / "c.bag")
     data = bytearray(path.read_bytes())
-    data[4000:9000] = os.urandom(5000)
+    data[4000:9000] = random.Random(1).randbytes(5000)  # seeded: the same damage every run
     path.write_bytes(bytes(data))
     return path
 
