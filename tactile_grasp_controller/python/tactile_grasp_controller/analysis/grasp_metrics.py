@@ -106,7 +106,28 @@ def goal_forces(grasp: Grasp, default: float | None) -> np.ndarray | None:
     return None
 
 
-def events(grasp: Grasp, threshold: float = NOISE_THRESHOLD, goal: float | None = None):
+@dataclass
+class GoalForces:
+    """The forces of a grasp up to its end (what follows, the release, must not leak into
+    the smoothing): times, raw and smoothed, computed once per grasp."""
+
+    t: np.ndarray
+    raw: np.ndarray
+    smooth: np.ndarray
+
+    @classmethod
+    def of(cls, grasp: Grasp) -> GoalForces:
+        during = grasp.tactile_t <= grasp.end
+        t, raw = grasp.tactile_t[during], grasp.tactile[during]
+        return cls(t, raw, smoothed(t, raw))
+
+
+def events(
+    grasp: Grasp,
+    threshold: float = NOISE_THRESHOLD,
+    goal: float | None = None,
+    forces: GoalForces | None = None,
+):
     n = len(grasp.sensors)
     if grasp.contact is not None:
         first = [_onset(grasp.state_t, grasp.contact[:, s]) for s in range(n)]
@@ -117,12 +138,10 @@ def events(grasp: Grasp, threshold: float = NOISE_THRESHOLD, goal: float | None 
         closure = None if None in first else max(first)
     goals = goal_forces(grasp, goal)
     reached = None
-    during = grasp.tactile_t <= grasp.end
-    if goals is not None and during.any():
-        t = grasp.tactile_t[during]
-        force = smoothed(t, grasp.tactile[during])
-        within = (np.abs(force - goals) <= REACHED_TOLERANCE).all(axis=1)
-        reached = _first(t, within & (t >= (closure or 0.0)))
+    forces = forces or GoalForces.of(grasp)
+    if goals is not None and forces.t.size:
+        within = (np.abs(forces.smooth - goals) <= REACHED_TOLERANCE).all(axis=1)
+        reached = _first(forces.t, within & (forces.t >= (closure or 0.0)))
     return GraspEvents(first, closure, reached, grasp.end)
 
 
@@ -133,7 +152,8 @@ def _interp_joint(grasp: Grasp, joint: int, t: float) -> float:
 def measure(
     grasp: Grasp, threshold: float = NOISE_THRESHOLD, goal: float | None = None
 ) -> tuple[GraspEvents, GraspMetrics]:
-    e = events(grasp, threshold, goal)
+    forces = GoalForces.of(grasp)
+    e = events(grasp, threshold, goal, forces)
     nan = math.nan
     values = dict(
         time_to_first_contact=nan,
@@ -167,16 +187,14 @@ def measure(
                 _interp_joint(grasp, finger, e.force_closure)
                 - _interp_joint(grasp, finger, e.first)
             )
-    # Up to the goal's end only: what follows (the release) must not leak into the smoothing.
-    during = grasp.tactile_t <= e.end
-    if during.any():
-        t, raw = grasp.tactile_t[during], grasp.tactile[during]
-        force = smoothed(t, raw)
-        values["peak_force"] = float(force.max())
+    if forces.t.size:
+        values["peak_force"] = float(forces.smooth.max())
         goals = goal_forces(grasp, goal)
         if goals is not None and e.force_closure is not None:
-            values.update(_force_response(t, force, raw, goals, e.force_closure, e.end))
-    steps = goal_steps(grasp)
+            values.update(
+                _force_response(forces.t, forces.smooth, forces.raw, goals, e.force_closure, e.end)
+            )
+    steps = goal_steps(grasp, forces=forces)
     if steps:
         values["step_overshoot"] = max(step.overshoot for step in steps)
         values["step_settling"] = max(step.settling for step in steps)
@@ -215,24 +233,23 @@ class GoalStep:
     settling: float  # s after the step
 
 
-def goal_steps(grasp: Grasp, until: float | None = None) -> list[GoalStep]:
+def goal_steps(
+    grasp: Grasp, until: float | None = None, forces: GoalForces | None = None
+) -> list[GoalStep]:
     """The responses to goal changes within a grasp (the paper's experiment 3), on the
     smoothed measured forces, each judged until the next change, `until` or the end."""
     if grasp.goal_force is None or grasp.state_t.size < 2 or not grasp.tactile.size:
         return []
     changes = np.flatnonzero((np.diff(grasp.goal_force, axis=0) != 0).any(axis=1)) + 1
     times = [float(grasp.state_t[i]) for i in changes]
-    force = smoothed(grasp.tactile_t, grasp.tactile)
+    forces = forces or GoalForces.of(grasp)
+    last = grasp.end if until is None else min(until, grasp.end)
     steps = []
     for k, i in enumerate(changes):
-        stop = min(
-            x
-            for x in (times[k + 1] if k + 1 < len(times) else grasp.end, until, grasp.end)
-            if x is not None
-        )
+        stop = min(times[k + 1], last) if k + 1 < len(times) else last
         goals = grasp.goal_force[i]
         rising = bool((goals >= grasp.goal_force[i - 1]).all())
-        overshoot, settling = step_response(grasp.tactile_t, force, goals, times[k], stop, rising)
+        overshoot, settling = step_response(forces.t, forces.smooth, goals, times[k], stop, rising)
         steps.append(GoalStep(times[k], float(np.mean(goals)), overshoot, settling))
     return steps
 
