@@ -4,6 +4,10 @@ directory)."""
 import time
 
 import rospy
+from control_msgs.msg import FollowJointTrajectoryGoal
+from trajectory_msgs.msg import JointTrajectoryPoint
+
+JOINTS = ["gripper_left_finger_joint", "gripper_right_finger_joint"]
 
 
 def wait_for(condition, timeout, message):
@@ -14,3 +18,14 @@ def wait_for(condition, timeout, message):
             return
         time.sleep(0.01)  # polling interval of the condition, not a wait for an effect
     raise AssertionError(f"timed out after {timeout} s: {message}")
+
+
+def trajectory_goal(positions, duration=2.0, names=JOINTS):
+    """A FollowJointTrajectory goal to `positions` in `duration` s."""
+    goal = FollowJointTrajectoryGoal()
+    goal.trajectory.joint_names = list(names)
+    point = JointTrajectoryPoint()
+    point.positions = list(positions)
+    point.time_from_start = rospy.Duration(duration)
+    goal.trajectory.points = [point]
+    return goal

@@ -13,12 +13,10 @@ import rospy
 import rostest
 import yaml
 from actionlib_msgs.msg import GoalStatus
-from control_msgs.msg import FollowJointTrajectoryAction, FollowJointTrajectoryGoal
+from control_msgs.msg import FollowJointTrajectoryAction
 from controller_manager_msgs.srv import ListControllers
-from ros_test_support import wait_for
-from trajectory_msgs.msg import JointTrajectoryPoint
+from ros_test_support import trajectory_goal, wait_for
 
-JOINTS = ["gripper_left_finger_joint", "gripper_right_finger_joint"]
 STOCK = "position_controllers/JointTrajectoryController"
 TACTILE = "tactile_grasp_controller/TactileGraspController"
 
@@ -30,14 +28,6 @@ def package_path(*parts):
 def load_yaml(relative):
     with open(package_path(relative)) as stream:
         return yaml.safe_load(stream)
-
-
-def goal(positions, duration):
-    point = JointTrajectoryPoint(positions=positions, time_from_start=rospy.Duration(duration))
-    result = FollowJointTrajectoryGoal()
-    result.trajectory.joint_names = JOINTS
-    result.trajectory.points = [point]
-    return result
 
 
 def swap_controller():
@@ -80,7 +70,7 @@ class ControllerSwap(unittest.TestCase):
             "/gripper_controller/follow_joint_trajectory", FollowJointTrajectoryAction
         )
         self.assertTrue(client.wait_for_server(rospy.Duration(10)))
-        client.send_goal(goal([0.0, 0.0], 2.0))
+        client.send_goal(trajectory_goal([0.0, 0.0], 2.0))
         self.assertTrue(client.wait_for_result(rospy.Duration(20)))
         self.assertEqual(client.get_state(), GoalStatus.SUCCEEDED)
         self.assertIn("goal force", client.get_result().error_string)

@@ -22,11 +22,10 @@ import rostest
 from actionlib_msgs.msg import GoalStatus
 from control_msgs.msg import (
     FollowJointTrajectoryAction,
-    FollowJointTrajectoryGoal,
     FollowJointTrajectoryResult,
 )
 from controller_manager_msgs.srv import ListControllers, SwitchController
-from ros_test_support import wait_for
+from ros_test_support import trajectory_goal, wait_for
 from sensor_msgs.msg import JointState
 from tactile_grasp_controller.msg import GraspState, SimulatedObject
 from tactile_grasp_controller.srv import (
@@ -38,9 +37,7 @@ from tactile_grasp_controller.srv import (
     SetStiffness,
     SetTargetForce,
 )
-from trajectory_msgs.msg import JointTrajectoryPoint
 
-JOINTS = ["gripper_left_finger_joint", "gripper_right_finger_joint"]
 CONTROLLER = "/gripper_controller"
 TAPE_ROLL = dict(mass=0.049, diameter=0.051, stiffness=1000.0)
 OFFSET = 0.012
@@ -69,16 +66,6 @@ class Recorder:
     def latest(self, store):
         with self.lock:
             return store[-1][1] if store else None
-
-
-def trajectory_goal(positions, duration=2.0, names=JOINTS):
-    goal = FollowJointTrajectoryGoal()
-    goal.trajectory.joint_names = list(names)
-    point = JointTrajectoryPoint()
-    point.positions = list(positions)
-    point.time_from_start = rospy.Duration(duration)
-    goal.trajectory.points = [point]
-    return goal
 
 
 def smoothed_contact_forces(objects, window=5):

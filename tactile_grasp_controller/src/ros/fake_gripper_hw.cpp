@@ -1,6 +1,5 @@
 #include "tactile_grasp_controller/ros/fake_gripper_hw.h"
 
-#include <cmath>
 #include <limits>
 
 namespace tactile_grasp_controller::ros_glue {

@@ -40,7 +40,12 @@ struct Knobs {
   std::array<double, 2> bias{0.0, 0.0};
 };
 
-int sensorIndex(const std::string& name) { return name == "left" ? 0 : name == "right" ? 1 : -1; }
+int sensorIndex(const std::string& name) {
+  for (int f = 0; f < 2; ++f) {
+    if (name == FakeGripperHW::kSensorNames[f]) return f;
+  }
+  return -1;
+}
 
 }  // namespace
 

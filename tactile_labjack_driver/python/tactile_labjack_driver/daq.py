@@ -6,6 +6,7 @@ A device reads one differential voltage per bridge. Every failure, whatever its 
 
 from __future__ import annotations
 
+import random
 from collections.abc import Callable, Sequence
 from typing import Protocol
 
@@ -102,8 +103,6 @@ class FakeLoadCells:
         rate: float = 100.0,
         seed: int = 1,
     ):
-        import random
-
         self.channels = tuple(channels)
         if not (len(bias) == len(noise) == len(self.channels)):
             raise ValueError("bias and noise: one value per channel")

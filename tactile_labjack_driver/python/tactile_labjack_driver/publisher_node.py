@@ -13,6 +13,7 @@ diagnostics. Parameters (private, SI units):
 
 from __future__ import annotations
 
+import functools
 import random
 import threading
 
@@ -57,7 +58,7 @@ class PublisherNode:
             gain = int(rospy.get_param("~gain_index", GAIN_X1000))
             resolution = int(rospy.get_param("~resolution_index", 0))
             LabJackU6(channels, gain, resolution)  # validates the settings now
-            factory = lambda: LabJackU6(channels, gain, resolution)  # noqa: E731
+            factory = functools.partial(LabJackU6, channels, gain, resolution)
         elif device == "fake":
             volts = [float(v) for v in rospy.get_param("~fake/volts", [0.0] * len(channels))]
             if len(volts) != len(channels):

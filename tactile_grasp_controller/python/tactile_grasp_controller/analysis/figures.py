@@ -74,7 +74,13 @@ def figure_grasps(
     for col, (grasp, e, label) in enumerate(columns):
         top, bottom = axes[0, col], axes[1, col]
         for s, name in enumerate(grasp.sensors):
-            top.plot(grasp.tactile_t, grasp.tactile[:, s], color=COLORS[s % 5], lw=0.8, label=name)
+            top.plot(
+                grasp.tactile_t,
+                grasp.tactile[:, s],
+                color=COLORS[s % len(COLORS)],
+                lw=0.8,
+                label=name,
+            )
         goals = goal_forces(grasp, goal)
         if goals is not None:
             for value in sorted(set(np.round(goals, 6))):
@@ -85,7 +91,7 @@ def figure_grasps(
         if label:
             top.set_title(label, fontsize=10)
         for j, name in enumerate(grasp.joints):
-            color = COLORS[j % 5]
+            color = COLORS[j % len(COLORS)]
             if grasp.joint_t.size:
                 bottom.plot(
                     grasp.joint_t,
@@ -131,7 +137,12 @@ def figure_comparison(
     for g, (group, items) in enumerate(traces.items()):
         for k, (t, force) in enumerate(items):
             ax.plot(
-                t, force, color=COLORS[g % 5], lw=0.8, alpha=0.7, label=group if k == 0 else None
+                t,
+                force,
+                color=COLORS[g % len(COLORS)],
+                lw=0.8,
+                alpha=0.7,
+                label=group if k == 0 else None,
             )
     ax.axhline(threshold, color="0.5", lw=0.8, ls=":", label=f"f_theta {threshold:g} N")
     ax.set_xlabel("time since the goal [s]")

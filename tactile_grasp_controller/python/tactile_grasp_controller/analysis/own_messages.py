@@ -108,8 +108,6 @@ DECODERS = {"GraspState": grasp_state, "TactileForces": tactile_forces}
 @cache
 def _digests() -> dict[str, str]:
     """md5 of each of this package's definitions, as ROS computes it."""
-    from rosbags.typesys.store import Typestore  # noqa: F401  (the store below is one)
-
     store = messages.typestore()
     return {
         messages.own_type(name): store.generate_msgdef(messages.own_type(name), ros_version=1)[1]
