@@ -4,7 +4,6 @@ directory)."""
 import time
 
 import rospy
-from control_msgs.msg import FollowJointTrajectoryGoal
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 JOINTS = ["gripper_left_finger_joint", "gripper_right_finger_joint"]
@@ -22,6 +21,10 @@ def wait_for(condition, timeout, message):
 
 def trajectory_goal(positions, duration=2.0, names=JOINTS):
     """A FollowJointTrajectory goal to `positions` in `duration` s."""
+    # Imported here: control_msgs comes with ros_control, which the LabJack rostest (a user
+    # of this module too) does not need.
+    from control_msgs.msg import FollowJointTrajectoryGoal
+
     goal = FollowJointTrajectoryGoal()
     goal.trajectory.joint_names = list(names)
     point = JointTrajectoryPoint()
