@@ -27,11 +27,14 @@ mode: finish             # finish: succeed once settled on the goals; hold: hold
 release_threshold: 0.05  # N, contact released below it (hysteresis, < noise_threshold; ~2 sigma of the noise)
 contact_samples: 1       # consecutive new samples above f_theta for contact (paper: 1)
 release_samples: 5       # consecutive new samples below release_threshold for release (50 ms at 100 Hz)
-sensor_timeout: 0.1      # s, no new sample for this long: the sensor is stale
+sensor_timeout: 0.1      # s, no accepted sample for this long (controller clock): the sensor is stale
+max_stamp_skew: 0.05     # s, stamps beyond now + skew or before now - (timeout + skew) are rejected
 
 # Phase III.
 goal_tolerance: 0.1      # N, |f - f_goal| within it counts as reached; keep it >= 3 sigma of the sensor noise
-settle_time: 0.3        # s, within tolerance this long: FINISH succeeds
+settle_time: 0.3         # s, within tolerance this long: FINISH succeeds
+settle_timeout: 15.0     # s, FINISH aborts if not settled this long after entering phase III (the
+                         # paper's gains need about 6 s on the glass bottle)
 jacobian_damping: 0.001  # m, damped least squares lambda
 
 # Safety envelope.

@@ -212,12 +212,14 @@ TEST(GraspController, StaleSensorFreezesItsChain) {
   EXPECT_DOUBLE_EQ(d.controller.command()(0), frozen_at);
 }
 
-TEST(GraspController, NanForceIsStaleAndNeverAContact) {
+TEST(GraspController, NanForceIsInvalidNotStaleAndNeverAContact) {
   Driver d(tgc_test::gripperParameters());
   const double nan = std::numeric_limits<double>::quiet_NaN();
   d.traj.setConstant(0.02);
   d.run(30, {nan, 0.0});
-  EXPECT_TRUE(d.controller.status().sensors[0].stale);
+  EXPECT_TRUE(d.controller.status().sensors[0].invalid);
+  EXPECT_FALSE(d.controller.status().sensors[0].stale);  // it arrives, it is just not a number
+  EXPECT_NE(d.seen_events & core::kEventSensorInvalid, 0u);
   EXPECT_FALSE(d.controller.status().sensors[0].contact);
   EXPECT_TRUE(d.controller.status().joints[0].frozen);
   EXPECT_DOUBLE_EQ(d.controller.command()(0), 0.04);  // it did not follow the trajectory
@@ -354,4 +356,61 @@ TEST(GraspController, JointLimitStopsTheIntegralFromWindingUp) {
   d.run(50, {1.5, 1.5});
   EXPECT_GT(d.controller.command()(0), 0.0);
   EXPECT_GT(d.controller.command()(1), 0.0);
+}
+
+TEST(GraspController, AFutureStampNeverFreezesASensorAtZero) {
+  // One sample stamped +inf or 100 s ahead, then normal ones: the bad one is rejected and
+  // counted, the later ones are taken, contact is still felt and the finger stops.
+  for (const double bad : {std::numeric_limits<double>::infinity(), 100.0}) {
+    Driver d(tgc_test::gripperParameters());
+    d.traj.setConstant(0.02);
+    d.run(5, {0.0, 0.0});
+    d.samples[0] = {0.0, d.t + bad};
+    d.step({0.0, 0.0});
+    d.run(30, {0.5, 0.0});
+    const auto& sensor = d.controller.status().sensors[0];
+    EXPECT_EQ(sensor.rejected, 1u) << bad;
+    EXPECT_FALSE(sensor.stale);
+    EXPECT_TRUE(sensor.contact) << bad;
+    EXPECT_DOUBLE_EQ(sensor.force, 0.5);
+    EXPECT_EQ(d.joint(0), Phase::kContact);
+  }
+}
+
+TEST(GraspController, FinishThatNeverSettlesEndsNotSettledAndHolds) {
+  auto p = tgc_test::gripperParameters();
+  p.tuning.mode = core::ForceControlMode::kFinish;
+  p.settle_timeout = 1.0;
+  Driver d(p);
+  d.traj.setConstant(0.0);
+  // Both fingers feel a force that never reaches the goal (the sensor reads a constant 0.3 N).
+  double t_closure = -1.0;
+  for (int i = 0; i < 3000 && d.controller.status().outcome == core::GraspOutcome::kRunning; ++i) {
+    d.step({0.3, 0.3});
+    if (t_closure < 0.0 && d.joint(0) == Phase::kForceControl) t_closure = d.t;
+  }
+  const auto& status = d.controller.status();
+  ASSERT_GT(t_closure, 0.0);
+  ASSERT_EQ(status.outcome, core::GraspOutcome::kNotSettled);
+  EXPECT_NEAR(d.t - t_closure, 1.0, 0.01);
+  EXPECT_GE(status.unsettled_sensor, 0);
+  EXPECT_NE(d.seen_events & core::kEventSettleTimeout, 0u);
+  const Eigen::VectorXd held = d.controller.command();
+  d.run(100, {0.3, 0.3});
+  EXPECT_TRUE(d.controller.status().joints[0].frozen);
+  EXPECT_EQ(d.controller.command(), held);  // it holds, never pushes further
+}
+
+TEST(GraspController, ObserveKeepsFreshnessBetweenGrasps) {
+  Driver d(tgc_test::gripperParameters());
+  std::vector<core::TactileSample> samples = {{0.0, 0.0}, {0.0, 0.0}};
+  // A sensor that died long before the grasp is stale from the grasp's first cycle.
+  for (int i = 1; i <= 500; ++i) {
+    samples[1] = {0.0, 0.001 * i};
+    d.controller.observe(0.001 * i, samples);
+  }
+  d.controller.start(0.5, d.q);
+  d.controller.update(0.501, 0.001, d.q, d.traj, samples);
+  EXPECT_TRUE(d.controller.status().sensors[0].stale);
+  EXPECT_FALSE(d.controller.status().sensors[1].stale);
 }

@@ -72,7 +72,8 @@ PYBIND11_MODULE(_core, m) {
       .value("SUBSETS", ClosurePredicate::kSubsets);
   py::enum_<GraspOutcome>(m, "GraspOutcome")
       .value("RUNNING", GraspOutcome::kRunning)
-      .value("SUCCEEDED", GraspOutcome::kSucceeded);
+      .value("SUCCEEDED", GraspOutcome::kSucceeded)
+      .value("NOT_SETTLED", GraspOutcome::kNotSettled);
   m.attr("EVENT_CONTACT") = static_cast<std::uint32_t>(kEventContact);
   m.attr("EVENT_CONTACT_LOST") = static_cast<std::uint32_t>(kEventContactLost);
   m.attr("EVENT_FORCE_CLOSURE") = static_cast<std::uint32_t>(kEventForceClosure);
@@ -128,6 +129,8 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("contact_samples", &GraspParameters::contact_samples)
       .def_readwrite("release_samples", &GraspParameters::release_samples)
       .def_readwrite("sensor_timeout", &GraspParameters::sensor_timeout)
+      .def_readwrite("max_stamp_skew", &GraspParameters::max_stamp_skew)
+      .def_readwrite("settle_timeout", &GraspParameters::settle_timeout)
       .def_readwrite("goal_tolerance", &GraspParameters::goal_tolerance)
       .def_readwrite("settle_time", &GraspParameters::settle_time)
       .def_readwrite("jacobian_damping", &GraspParameters::jacobian_damping)
@@ -154,6 +157,8 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("phase", &SensorStatus::phase)
       .def_readonly("contact", &SensorStatus::contact)
       .def_readonly("stale", &SensorStatus::stale)
+      .def_readonly("invalid", &SensorStatus::invalid)
+      .def_readonly("rejected", &SensorStatus::rejected)
       .def_readonly("overload", &SensorStatus::overload)
       .def_readonly("force", &SensorStatus::force)
       .def_readonly("goal", &SensorStatus::goal)
@@ -174,6 +179,8 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("closure", &GraspStatus::closure)
       .def_readonly("closure_pending", &GraspStatus::closure_pending)
       .def_readonly("outcome", &GraspStatus::outcome)
+      .def_readonly("unsettled_sensor", &GraspStatus::unsettled_sensor)
+      .def_readonly("force_control_time", &GraspStatus::force_control_time)
       .def_readonly("events", &GraspStatus::events)
       .def_readonly("joint_state_invalid", &GraspStatus::joint_state_invalid);
 

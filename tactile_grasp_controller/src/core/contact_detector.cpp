@@ -3,52 +3,92 @@
 #include <cmath>
 
 namespace tactile_grasp_controller::core {
+namespace {
+
+bool sameStamp(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+
+}  // namespace
+
+const char* toString(SampleRejection rejection) {
+  switch (rejection) {
+    case SampleRejection::kNone:
+      return "none";
+    case SampleRejection::kBadStamp:
+      return "non-finite stamp";
+    case SampleRejection::kFuture:
+      return "stamped in the future";
+    case SampleRejection::kBackwards:
+      return "stamp going backwards";
+    case SampleRejection::kTooOld:
+      return "stamped too long ago";
+  }
+  return "unknown";
+}
 
 void ContactDetector::configure(const Config& config) {
   config_ = config;
+  last_seen_stamp_ = last_accepted_stamp_ = last_arrival_ = first_update_ = -1.0;
+  status_ = ContactStatus{};
   reset();
 }
 
 void ContactDetector::reset() {
-  status_ = ContactStatus{};
+  // A new grasp forgets contact, never the sensor's history: a sample taken before the reset is
+  // not new afterwards, and freshness goes on from the last arrival.
+  status_.contact = false;
+  status_.new_sample = false;
   above_count_ = 0;
   below_count_ = 0;
-  // Keep last_stamp_: a sample received before the reset is not new afterwards.
-  reset_time_ = -1.0;
 }
 
 const ContactStatus& ContactDetector::update(double now, const TactileSample& sample) {
-  if (reset_time_ < 0.0) reset_time_ = now;
+  if (first_update_ < 0.0) first_update_ = now;
   status_.new_sample = false;
 
-  if (sample.stamp > last_stamp_) {
-    last_stamp_ = sample.stamp;
-    // A NaN is not a force: report it, count nothing, keep the last valid value.
-    last_sample_invalid_ = !std::isfinite(sample.force);
-    if (!last_sample_invalid_) {
-      status_.new_sample = true;
-      last_valid_stamp_ = sample.stamp;
-      status_.force = sample.force;
-      if (sample.force > config_.noise_threshold) {
-        ++above_count_;
-        below_count_ = 0;
-      } else if (sample.force < config_.release_threshold) {
-        ++below_count_;
-        above_count_ = 0;
-      } else {
-        // Inside the hysteresis band: neither counts, both streaks end.
-        above_count_ = 0;
-        below_count_ = 0;
+  // stamp < 0: nothing was ever received.
+  if (!sameStamp(sample.stamp, last_seen_stamp_) && !(sample.stamp < 0.0)) {
+    last_seen_stamp_ = sample.stamp;
+    SampleRejection rejection = SampleRejection::kNone;
+    if (!std::isfinite(sample.stamp)) {
+      rejection = SampleRejection::kBadStamp;
+    } else if (sample.stamp > now + config_.max_stamp_skew) {
+      rejection = SampleRejection::kFuture;
+    } else if (sample.stamp <= last_accepted_stamp_) {
+      rejection = SampleRejection::kBackwards;
+    } else if (now - sample.stamp > config_.timeout + config_.max_stamp_skew) {
+      rejection = SampleRejection::kTooOld;
+    }
+    if (rejection != SampleRejection::kNone) {
+      ++status_.rejected;
+      status_.last_rejection = rejection;
+    } else {
+      last_accepted_stamp_ = sample.stamp;
+      last_arrival_ = now;
+      // A NaN is not a force: report it, count nothing, keep the last valid value.
+      status_.invalid = !std::isfinite(sample.force);
+      if (!status_.invalid) {
+        status_.new_sample = true;
+        status_.force = sample.force;
+        if (sample.force > config_.noise_threshold) {
+          ++above_count_;
+          below_count_ = 0;
+        } else if (sample.force < config_.release_threshold) {
+          ++below_count_;
+          above_count_ = 0;
+        } else {
+          // Inside the hysteresis band: neither counts, both streaks end.
+          above_count_ = 0;
+          below_count_ = 0;
+        }
+        if (!status_.contact && above_count_ >= config_.contact_samples) status_.contact = true;
+        if (status_.contact && below_count_ >= config_.release_samples) status_.contact = false;
       }
-      if (!status_.contact && above_count_ >= config_.contact_samples) status_.contact = true;
-      if (status_.contact && below_count_ >= config_.release_samples) status_.contact = false;
     }
   }
 
-  // Judged by the sample's own stamp: a message delayed in transport is as old as it says.
-  // Before any valid sample, the clock starts at the first update after reset().
-  const double reference = last_valid_stamp_ < 0.0 ? reset_time_ : last_valid_stamp_;
-  status_.stale = last_sample_invalid_ || now - reference > config_.timeout;
+  // By arrival: before any accepted sample, the clock starts at the first update.
+  const double reference = last_arrival_ < 0.0 ? first_update_ : last_arrival_;
+  status_.stale = now - reference > config_.timeout;
   return status_;
 }
 

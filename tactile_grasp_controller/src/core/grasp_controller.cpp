@@ -22,6 +22,13 @@ const GraspParameters& checked(const GraspParameters& p) {
 
 bool has(std::uint64_t mask, std::size_t bit) { return (mask >> bit) & 1u; }
 
+void copyFreshness(const ContactStatus& in, SensorStatus& out) {
+  out.stale = in.stale;
+  out.invalid = in.invalid;
+  out.rejected = in.rejected;
+  out.last_rejection = in.last_rejection;
+}
+
 }  // namespace
 
 GraspController::GraspController(const GraspParameters& parameters, const std::string& urdf_xml,
@@ -41,6 +48,7 @@ GraspController::GraspController(const GraspParameters& parameters, const std::s
   config.contact_samples = parameters_.contact_samples;
   config.release_samples = parameters_.release_samples;
   config.timeout = parameters_.sensor_timeout;
+  config.max_stamp_skew = parameters_.max_stamp_skew;
   for (auto& detector : detectors_) detector.configure(config);
 
   joint_sensors_.resize(nj);
@@ -102,13 +110,27 @@ void GraspController::start(double now, const Eigen::VectorXd& q_measured) {
   request_mask_ = 0;
   ++request_id_;  // an answer to a request of an earlier grasp is discarded
   settled_time_ = 0.0;
-  for (auto& s : status_.sensors) s = SensorStatus{};
+  for (std::size_t s = 0; s < status_.sensors.size(); ++s) {
+    // Freshness is the sensor's, not the grasp's: it carries over.
+    const ContactStatus& in = detectors_[s].status();
+    status_.sensors[s] = SensorStatus{};
+    copyFreshness(in, status_.sensors[s]);
+  }
   for (auto& j : status_.joints) j = JointStatus{};
   status_.closure = ForceClosureResult{};
   status_.closure_pending = false;
   status_.outcome = GraspOutcome::kRunning;
+  status_.unsettled_sensor = -1;
+  status_.force_control_time = 0.0;
   status_.events = 0;
   started_ = true;
+}
+
+void GraspController::observe(double now, const std::vector<TactileSample>& samples) {
+  if (samples.size() != detectors_.size()) return;
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    copyFreshness(detectors_[s].update(now, samples[s]), status_.sensors[s]);
+  }
 }
 
 const Eigen::VectorXd& GraspController::update(double now, double dt,
@@ -148,17 +170,19 @@ void GraspController::detectContacts(double now, const std::vector<TactileSample
   for (std::size_t s = 0; s < detectors_.size(); ++s) {
     auto& out = status_.sensors[s];
     const bool was_stale = out.stale;
+    const bool was_invalid = out.invalid;
     const bool was_contact = out.contact;
     const ContactStatus& in = detectors_[s].update(now, samples[s]);
-    out.stale = in.stale;
+    copyFreshness(in, out);
     out.force = in.force;
     out.contact = in.contact;
     out.goal = goals_(s);
     out.error = out.goal - out.force;
     forces_(s) = in.force;
     if (out.stale && !was_stale) status_.events |= kEventSensorStale;
+    if (out.invalid && !was_invalid) status_.events |= kEventSensorInvalid;
 
-    const bool overload = !out.stale && in.force > parameters_.sensors[s].max_force;
+    const bool overload = !faulty(out) && in.force > parameters_.sensors[s].max_force;
     if (overload && !out.overload) status_.events |= kEventOverload;
     out.overload = overload;
 
@@ -311,18 +335,19 @@ void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajec
   const std::size_t n = detectors_.size();
   const std::size_t nj = status_.joints.size();
   for (std::size_t s = 0; s < n; ++s) {
-    active_sensor_[s] = has(force_control_mask_, s) && !status_.sensors[s].stale;
+    active_sensor_[s] = has(force_control_mask_, s) && !faulty(status_.sensors[s]);
     integrate_[s] = !windsUp(s);
     status_.sensors[s].phase = has(force_control_mask_, s) ? Phase::kForceControl
                                : has(contact_mask_, s)     ? Phase::kContact
                                                            : Phase::kTrajectory;
   }
-  // A joint is frozen when a stale sensor sits on one of its chains, or after FINISH.
-  const bool finished = status_.outcome == GraspOutcome::kSucceeded;
+  // A joint is frozen when a faulty sensor sits on one of its chains, or once FINISH ended
+  // (settled or not).
+  const bool finished = status_.outcome != GraspOutcome::kRunning;
   bool any_force_control = false;
   for (std::size_t j = 0; j < nj; ++j) {
     bool frozen = finished;
-    for (int s : joint_sensors_[j]) frozen = frozen || status_.sensors[s].stale;
+    for (int s : joint_sensors_[j]) frozen = frozen || faulty(status_.sensors[s]);
     status_.joints[j].frozen = frozen;
     active_joint_[j] = status_.joints[j].phase == Phase::kForceControl && !frozen;
     any_force_control = any_force_control || active_joint_[j];
@@ -405,6 +430,9 @@ void GraspController::applyEnvelope(double dt) {
 }
 
 void GraspController::updateOutcome(double dt) {
+  if (force_control_mask_ != 0 || status_.force_control_time > 0.0) {
+    status_.force_control_time += dt;
+  }
   if (tuning_.mode != ForceControlMode::kFinish || status_.outcome != GraspOutcome::kRunning) {
     return;
   }
@@ -413,12 +441,24 @@ void GraspController::updateOutcome(double dt) {
   bool settled = force_control_mask_ == all;
   for (std::size_t s = 0; settled && s < n; ++s) {
     const auto& sensor = status_.sensors[s];
-    settled = !sensor.stale && std::abs(sensor.goal - sensor.force) <= parameters_.goal_tolerance;
+    settled = !faulty(sensor) && std::abs(sensor.goal - sensor.force) <= parameters_.goal_tolerance;
   }
   settled_time_ = settled ? settled_time_ + dt : 0.0;
   if (settled && settled_time_ >= parameters_.settle_time) {
     status_.outcome = GraspOutcome::kSucceeded;
     status_.events |= kEventGoalReached;
+  } else if (status_.force_control_time > parameters_.settle_timeout) {
+    // Never settled: hold what it has (never a larger force) and say which sensor is off.
+    status_.outcome = GraspOutcome::kNotSettled;
+    status_.events |= kEventSettleTimeout;
+    double worst = -1.0;
+    for (std::size_t s = 0; s < n; ++s) {
+      const double error = std::abs(status_.sensors[s].goal - status_.sensors[s].force);
+      if (error > worst) {
+        worst = error;
+        status_.unsettled_sensor = static_cast<int>(s);
+      }
+    }
   }
 }
 

@@ -122,8 +122,13 @@ std::vector<ParameterError> validate(const GraspParameters& p) {
   check.range("contact_samples", p.contact_samples, 1, ParameterLimits::kMaxSamples, true);
   check.range("release_samples", p.release_samples, 1, ParameterLimits::kMaxSamples, true);
   check.range("sensor_timeout", p.sensor_timeout, 0.0, 10.0, false);
+  check.range("max_stamp_skew", p.max_stamp_skew, 0.0, 3600.0, true);
   check.range("goal_tolerance", p.goal_tolerance, 0.0, ParameterLimits::kMaxForce, false);
   check.range("settle_time", p.settle_time, 0.0, 60.0, true);
+  check.range("settle_timeout", p.settle_timeout, 0.0, 3600.0, false);
+  if (std::isfinite(p.settle_timeout) && p.settle_timeout <= p.settle_time) {
+    check.fail("settle_timeout", "must be longer than settle_time");
+  }
   check.range("jacobian_damping", p.jacobian_damping, 0.0, 1.0, false);
   check.range("max_delta_q", p.max_delta_q, 0.0, 1.0, false);
   check.range("backoff_speed", p.backoff_speed, 0.0, 1.0, false);
@@ -262,6 +267,10 @@ const std::map<std::string, FieldReader>& fieldReaders() {
                               "release_samples", [](P & p) -> auto& { return p.release_samples; })},
       {"sensor_timeout", plain<double>(
                              "sensor_timeout", [](P & p) -> auto& { return p.sensor_timeout; })},
+      {"max_stamp_skew", plain<double>(
+                             "max_stamp_skew", [](P & p) -> auto& { return p.max_stamp_skew; })},
+      {"settle_timeout", plain<double>(
+                             "settle_timeout", [](P & p) -> auto& { return p.settle_timeout; })},
       {"goal_tolerance", plain<double>(
                              "goal_tolerance", [](P & p) -> auto& { return p.goal_tolerance; })},
       {"settle_time", plain<double>(

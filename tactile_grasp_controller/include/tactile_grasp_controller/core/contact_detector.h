@@ -12,15 +12,38 @@ struct TactileSample {
   double stamp = -1.0;  // s, acquisition time; negative means "never received"
 };
 
+// Why a sample was not taken (the last reason is kept, every rejection is counted).
+enum class SampleRejection : std::uint8_t {
+  kNone = 0,
+  kBadStamp = 1,   // the stamp is NaN or infinite
+  kFuture = 2,     // stamped later than now + max_stamp_skew
+  kBackwards = 3,  // stamped before the last accepted sample
+  kTooOld = 4,     // stamped earlier than now - (timeout + max_stamp_skew)
+};
+
+const char* toString(SampleRejection rejection);
+
 struct ContactStatus {
   bool contact = false;
-  bool stale = false;  // no new sample within the timeout, or a NaN/inf value
+  // No acceptable sample arrived within the timeout, by the controller's own clock.
+  bool stale = false;
+  bool invalid = false;  // the last accepted sample's force is NaN or infinite
   bool new_sample = false;
-  double force = 0.0;  // N, last valid force (0 before any)
+  double force = 0.0;          // N, last valid force (0 before any)
+  std::uint32_t rejected = 0;  // samples rejected since configure()
+  SampleRejection last_rejection = SampleRejection::kNone;
 };
 
 // Contact needs `contact_samples` consecutive new samples above the noise threshold; release
 // needs `release_samples` consecutive new samples below the (lower) release threshold.
+//
+// The one staleness rule of the project. A sample is new when its stamp differs from the one
+// seen last cycle; it is accepted when its stamp is finite, newer than the last accepted one,
+// and within [now - timeout - max_stamp_skew, now + max_stamp_skew]. A sensor is stale when no
+// sample was accepted for `timeout` by the controller's clock (arrival), so a sender whose clock
+// is off by less than max_stamp_skew is never stale for it, and a sample stamped in the future
+// cannot freeze a sensor's value. A non-finite force in an accepted sample makes the sensor
+// invalid until a finite one arrives.
 // Real-time safe: no allocation, no locks.
 class ContactDetector {
  public:
@@ -29,7 +52,8 @@ class ContactDetector {
     double release_threshold = 0.1;  // N
     int contact_samples = 1;
     int release_samples = 3;
-    double timeout = 0.1;  // s
+    double timeout = 0.1;          // s
+    double max_stamp_skew = 0.05;  // s, tolerated offset between the sender's clock and ours
   };
 
   // Non-real-time.
@@ -48,10 +72,10 @@ class ContactDetector {
  private:
   Config config_;
   ContactStatus status_;
-  double last_stamp_ = -1.0;        // newest stamp seen, valid or not
-  double last_valid_stamp_ = -1.0;  // newest stamp with a finite force
-  bool last_sample_invalid_ = false;
-  double reset_time_ = -1.0;
+  double last_seen_stamp_ = -1.0;      // stamp of the sample seen last cycle, taken or not
+  double last_accepted_stamp_ = -1.0;  // newest accepted stamp
+  double last_arrival_ = -1.0;         // controller time at which it was accepted
+  double first_update_ = -1.0;         // controller time of the first update after configure()
   int above_count_ = 0;
   int below_count_ = 0;
 };

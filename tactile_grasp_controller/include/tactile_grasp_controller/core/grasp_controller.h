@@ -45,7 +45,8 @@ namespace tactile_grasp_controller::core {
 
 enum class GraspOutcome : std::uint8_t {
   kRunning = 0,
-  kSucceeded = 1,  // FINISH: every sensor settled on its goal
+  kSucceeded = 1,   // FINISH: every sensor settled on its goal
+  kNotSettled = 2,  // FINISH: not settled settle_timeout after entering phase III; holding
 };
 
 // Bits of GraspStatus::events, set for the one cycle in which the event happened.
@@ -57,13 +58,18 @@ enum GraspEvent : std::uint32_t {
   kEventGoalReached = 1u << 4,    // FINISH succeeded
   kEventSensorStale = 1u << 5,    // a sensor became stale
   kEventOverload = 1u << 6,       // a force exceeded its max_force
+  kEventSensorInvalid = 1u << 7,  // a sensor gave a non-finite force
+  kEventSettleTimeout = 1u << 8,  // FINISH did not settle within settle_timeout
 };
 
 struct SensorStatus {
   Phase phase = Phase::kTrajectory;
   bool contact = false;
-  bool stale = false;
+  bool stale = false;    // no accepted sample within sensor_timeout (ContactDetector)
+  bool invalid = false;  // the last accepted sample's force was not finite
   bool overload = false;
+  std::uint32_t rejected = 0;  // samples rejected for their stamp, since construction
+  SampleRejection last_rejection = SampleRejection::kNone;
   double force = 0.0;  // N
   double goal = 0.0;   // N, after clamping
   double error = 0.0;  // N, goal - force
@@ -82,7 +88,9 @@ struct GraspStatus {
   ForceClosureResult closure;    // of the last evaluation
   bool closure_pending = false;  // an evaluation is in flight; the chains wait in II
   GraspOutcome outcome = GraspOutcome::kRunning;
-  std::uint32_t events = 0;  // GraspEvent bits of this cycle
+  int unsettled_sensor = -1;        // kNotSettled: the sensor with the largest |error|
+  double force_control_time = 0.0;  // s since this grasp first entered phase III
+  std::uint32_t events = 0;         // GraspEvent bits of this cycle
   bool joint_state_invalid = false;
 };
 
@@ -98,6 +106,10 @@ class GraspController {
   // Real-time. Begins a grasp: every joint in phase I, detectors and integrals reset.
   void start(double now, const Eigen::VectorXd& q_measured);
 
+  // Real-time. Between grasps: keeps every sensor's freshness (arrivals, rejections) current
+  // without commanding anything, so that a grasp starts with the sensors' true state.
+  void observe(double now, const std::vector<TactileSample>& samples);
+
   // Real-time. One control cycle. `q_trajectory` is what the trajectory controller would
   // command now; samples are the latest of each sensor, in parameter order. Returns q_cmd.
   const Eigen::VectorXd& update(double now, double dt, const Eigen::VectorXd& q_measured,
@@ -110,6 +122,8 @@ class GraspController {
   void setGoalForce(std::size_t sensor, double goal);
 
   const GraspStatus& status() const { return status_; }
+  // A sensor that is stale or invalid: its chain is frozen.
+  static bool faulty(const SensorStatus& sensor) { return sensor.stale || sensor.invalid; }
   const Eigen::VectorXd& command() const { return command_; }
   const GraspParameters& parameters() const { return parameters_; }
   const ForceControlTuning& tuning() const { return tuning_; }

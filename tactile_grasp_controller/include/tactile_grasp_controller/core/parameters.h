@@ -44,11 +44,15 @@ struct GraspParameters {
   double release_threshold = 0.1;  // N, contact is released below it (hysteresis, < f_theta)
   int contact_samples = 1;         // consecutive new samples above f_theta to declare contact
   int release_samples = 3;         // consecutive new samples below release_threshold to release
-  double sensor_timeout = 0.1;     // s, a sensor without a new sample for this long is stale
+  double sensor_timeout = 0.1;     // s, a sensor without an accepted sample for this long is stale
+  // s, largest offset between a sample's stamp and the controller's clock that is accepted:
+  // stamps later than now + skew or earlier than now - (sensor_timeout + skew) are rejected
+  double max_stamp_skew = 0.05;
 
   // Phase III.
   double goal_tolerance = 0.05;    // N, |f - f_goal| within it counts as reached (FINISH)
   double settle_time = 0.5;        // s, FINISH succeeds after this long within tolerance
+  double settle_timeout = 15.0;    // s, FINISH fails if not settled this long after entering III
   double jacobian_damping = 1e-3;  // m, damped least squares lambda in J^T (J J^T + l^2 I)^-1
 
   // Safety envelope.
