@@ -89,10 +89,20 @@ if(TGC_HAVE_ROS_CONTROL)
                hardware_interface joint_trajectory_controller realtime_tools control_msgs
                trajectory_msgs controller_manager)
   add_library(tactile_grasp_controller_plugin
+    tactile_grasp_controller/src/ros/grasp_state_publishing.cpp
     tactile_grasp_controller/src/ros/parameter_loading.cpp
-    tactile_grasp_controller/src/ros/tactile_grasp_controller.cpp)
+    tactile_grasp_controller/src/ros/runtime_configuration.cpp
+    tactile_grasp_controller/src/ros/tactile_grasp_controller.cpp
+    tactile_grasp_controller/src/ros/tactile_input.cpp
+    tactile_grasp_controller/src/ros/trajectory_commands.cpp
+    tactile_grasp_controller/src/ros/trajectory_validation.cpp)
   target_include_directories(tactile_grasp_controller_plugin PUBLIC ${catkin_INCLUDE_DIRS}
     ${CATKIN_DEVEL_PREFIX}/include)
+  # JTC 0.21's header defines non-inline functions (joint_trajectory_controller::internal), so
+  # it may be compiled once per library: the plugin's files, one concern each, are compiled as
+  # one translation unit.
+  set_target_properties(tactile_grasp_controller_plugin PROPERTIES UNITY_BUILD ON
+    UNITY_BUILD_BATCH_SIZE 0)
   target_link_libraries(tactile_grasp_controller_plugin tactile_grasp_core ${catkin_LIBRARIES})
   add_dependencies(tactile_grasp_controller_plugin ${PROJECT_NAME}_generate_messages_cpp
                    ${PROJECT_NAME}_gencfg)
@@ -132,6 +142,9 @@ if(TGC_HAVE_ROS_CONTROL)
     target_include_directories(test_jtc_equivalence PRIVATE test/ros)
     target_link_libraries(test_jtc_equivalence tactile_grasp_controller_plugin
                           tactile_grasp_fake_hw)
+    add_rostest_gtest(test_release test/ros/release.test test/ros/test_release.cpp)
+    target_include_directories(test_release PRIVATE test/ros)
+    target_link_libraries(test_release tactile_grasp_controller_plugin tactile_grasp_fake_hw)
     add_rostest_gtest(test_hardware_tactile test/ros/hardware_tactile.test
       test/ros/test_hardware_tactile.cpp test/core/allocation_counter.cpp)
     target_include_directories(test_hardware_tactile PRIVATE test/ros test/core)

@@ -5,6 +5,7 @@ uint8 PHASE_CONTACT=2
 uint8 PHASE_FORCE_CONTROL=3
 uint8 OUTCOME_RUNNING=0
 uint8 OUTCOME_SUCCEEDED=1
+uint8 OUTCOME_NOT_SETTLED=2
 
 Header header
 
@@ -12,7 +13,7 @@ Header header
 string[] sensor_names
 uint8[] sensor_phase
 bool[] contact
-bool[] stale
+bool[] stale            # no acceptable sample within sensor_timeout (controller clock)
 float64[] force          # N, last valid sample
 float64[] goal           # N, after clamping
 float64[] error          # N, goal - force
@@ -28,3 +29,7 @@ float64 closure_margin
 bool closure_pending
 uint8 outcome
 uint32 events            # GraspEvent bits of this cycle (see grasp_controller.h)
+
+# Appended fields (older readers ignore them), per sensor in the order of sensor_names.
+bool[] invalid            # the last accepted sample's force was NaN or infinite
+uint32[] rejected_samples # samples rejected for their stamp (non-finite, future, backwards, old)

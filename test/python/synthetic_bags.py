@@ -156,6 +156,8 @@ class BagBuilder:
             closure_pending=False,
             outcome=0,
             events=0,
+            invalid=np.zeros(2, dtype=bool),
+            rejected_samples=np.zeros(2, dtype=np.uint32),
         )
         self.write("/gripper_controller/grasp_state", messages.own_type("GraspState"), t, message)
 

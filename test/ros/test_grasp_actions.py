@@ -232,9 +232,12 @@ class GraspActions(unittest.TestCase):
             ),
             (trajectory_goal([math.nan, 0.0], 1.0), FollowJointTrajectoryResult.INVALID_GOAL),
         ]
-        empty = trajectory_goal([0.0, 0.0], 1.0)
-        empty.trajectory.points = []
-        cases.append((empty, FollowJointTrajectoryResult.INVALID_GOAL))
+        velocity = trajectory_goal([0.0, 0.0], 1.0)
+        velocity.trajectory.points[0].velocities = [0.0, math.inf]
+        cases.append((velocity, FollowJointTrajectoryResult.INVALID_GOAL))
+        nameless = trajectory_goal([0.0, 0.0], 1.0, names=[])
+        nameless.trajectory.points = []
+        cases.append((nameless, FollowJointTrajectoryResult.INVALID_JOINTS))  # as JTC answers
         for goal, code in cases:
             self.client.send_goal(goal)
             self.assertTrue(self.client.wait_for_result(rospy.Duration(5)))
@@ -260,13 +263,21 @@ class GraspActions(unittest.TestCase):
         self.assertTrue(self.fault("right", "nan", 0.0).success)
         self.assertTrue(self.grasp())
         self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
-        self.assertIn("'right' is stale", self.client.get_result().error_string)
+        self.assertIn("'right' gave a non-finite force", self.client.get_result().error_string)
 
-    def test_trajectory_without_contact_says_so(self):
+    def test_trajectory_without_contact_is_judged_by_jtc(self):
+        # No contact: JTC's goal tolerances and goal_time decide, as for plain JTC.
         self.assertTrue(self.place(mass=0.0, diameter=0.05, stiffness=1000.0, offset=0.0).success)
         self.assertTrue(self.grasp())
         self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED)
-        self.assertIn("without contact", self.client.get_result().error_string)
+        self.assertEqual(self.client.get_result().error_code, FollowJointTrajectoryResult.SUCCESSFUL)
+
+    def test_an_empty_goal_stops_as_in_jtc(self):
+        empty = trajectory_goal([0.0, 0.0], 1.0)
+        empty.trajectory.points = []
+        self.client.send_goal(empty)
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(5)))
+        self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED)
 
     def test_invalid_service_values_are_rejected_and_change_nothing(self):
         bad = [

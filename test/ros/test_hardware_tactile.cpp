@@ -60,6 +60,7 @@ struct Rig {
   void cycle() {
     hw.read();
     controller.update(time, period);
+    controller.solvePendingClosure();  // in this thread: no wall-clock worker
     hw.write(period.toSec());
     time += period;
   }
@@ -117,6 +118,7 @@ TEST(HardwareTactile, GraspsAnOffsetObjectFromTheRobotsSensorsWithoutAllocating)
     tgc_test::startCountingAllocations();
     rig.controller.update(rig.time, rig.period);
     allocations += tgc_test::stopCountingAllocations();
+    rig.controller.solvePendingClosure();
     rig.hw.write(rig.period.toSec());
     rig.time += rig.period;
     const double t = i * 0.001;

@@ -21,6 +21,12 @@ class LatestValue {
   // Non-real-time.
   void write(const T& value) {
     std::lock_guard<std::mutex> guard(writer_mutex_);
+    writeFromTheOnlyWriter(value);
+  }
+
+  // Real-time. For a value that exactly one thread ever writes (e.g. the control loop handing
+  // its state to a non-real-time reader): no lock at all.
+  void writeFromTheOnlyWriter(const T& value) {
     slots_[back_] = value;
     // Publish the back slot as the middle one; take the old middle back, marked fresh.
     const std::uint8_t old =
@@ -28,7 +34,8 @@ class LatestValue {
     back_ = old & kIndex;
   }
 
-  // Real-time. True and `out` set when a value newer than the last read is available.
+  // Real-time (or the one reader of a real-time writer). True and `out` set when a value newer
+  // than the last read is available.
   bool read(T& out) {
     if (!(middle_.load(std::memory_order_acquire) & kFresh)) return false;
     const std::uint8_t old = middle_.exchange(front_, std::memory_order_acq_rel);

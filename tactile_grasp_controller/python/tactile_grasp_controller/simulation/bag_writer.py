@@ -176,6 +176,8 @@ def write_bag(run: GraspRun, path: Path) -> Path:
                         events=int(
                             np.bitwise_or.reduce(run.events[max(0, i - STATE_PERIOD + 1) : i + 1])
                         ),
+                        invalid=np.zeros(2, dtype=np.bool_),
+                        rejected_samples=np.zeros(2, dtype=np.uint32),
                     ),
                 )
     os.replace(partial, path)
