@@ -23,6 +23,7 @@ from actionlib_msgs.msg import GoalStatus
 from control_msgs.msg import (
     FollowJointTrajectoryAction,
     FollowJointTrajectoryResult,
+    JointTrajectoryControllerState,
 )
 from controller_manager_msgs.srv import ListControllers, SwitchController
 from ros_test_support import trajectory_goal, wait_for
@@ -49,8 +50,9 @@ class Recorder:
 
     def __init__(self):
         self.lock = threading.Lock()
-        self.states, self.objects, self.joints = [], [], []
+        self.states, self.objects, self.joints, self.jtc = [], [], [], []
         rospy.Subscriber(CONTROLLER + "/grasp_state", GraspState, self._add, self.states)
+        rospy.Subscriber(CONTROLLER + "/state", JointTrajectoryControllerState, self._add, self.jtc)
         rospy.Subscriber("/simulation/object", SimulatedObject, self._add, self.objects)
         rospy.Subscriber("/joint_states", JointState, self._add, self.joints)
 
@@ -132,6 +134,64 @@ class GraspActions(unittest.TestCase):
     def grasp(self, timeout=20.0):
         self.client.send_goal(trajectory_goal([0.0, 0.0], 2.0))
         return self.client.wait_for_result(rospy.Duration(timeout))
+
+    def held(self):
+        """(commanded positions, largest true force, rest diameter) now."""
+        state = self.recorder.latest(self.recorder.jtc)
+        obj = self.recorder.latest(self.recorder.objects)
+        return list(state.desired.positions), max(obj.contact_forces), obj.rest_diameter
+
+    def assert_release_never_squeezes(self):
+        """Opens the gripper after a grasp: no closing step is commanded, the true force stays
+        within 0.1 N of the held force and the object keeps its shape."""
+        positions, force, rest = self.held()
+        self.assertGreater(force, 0.5, "the object must be held before the release")
+        start = time.monotonic()
+        self.client.send_goal(trajectory_goal([0.044, 0.044], 1.0))
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(10)))
+        self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED)
+        wait_for(lambda: self.recorder.since(self.recorder.jtc, start), 2, "state after opening")
+        for state in self.recorder.since(self.recorder.jtc, start):
+            for f in range(2):
+                # 0.2 mm: HOLD's force loop still moves the command between the 50 Hz state
+                # message read here and the release (test_release checks it to 1e-9 m on
+                # synthetic time); the defect this guards against jumped 29 mm.
+                self.assertGreaterEqual(state.desired.positions[f], positions[f] - 2e-4)
+        peak = max(max(m.contact_forces) for m in self.recorder.since(self.recorder.objects, start))
+        self.assertLessEqual(peak, force + 0.1)
+        self.assertAlmostEqual(
+            self.recorder.latest(self.recorder.objects).rest_diameter, rest, delta=1e-4
+        )
+        self.assertAlmostEqual(rest, TAPE_ROLL["diameter"], delta=1e-4)
+
+    def wait_forces_near(self, goal, timeout=15):
+        def near():
+            objects = self.recorder.since(self.recorder.objects, time.monotonic() - 0.2)
+            return len(objects) >= 5 and all(
+                abs(f - goal) < 0.1 for f in smoothed_contact_forces(objects)[-1]
+            )
+
+        wait_for(near, timeout, f"forces at {goal} N")
+
+    def test_release_after_finish_never_squeezes(self):
+        self.assertTrue(self.grasp())
+        self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED)
+        self.assert_release_never_squeezes()
+
+    def test_release_after_a_cancelled_hold_never_squeezes(self):
+        self.assertTrue(self.set_mode("hold").success)
+        self.client.send_goal(trajectory_goal([0.0, 0.0], 2.0))
+        self.wait_forces_near(1.0)
+        self.client.cancel_goal()
+        wait_for(lambda: self.client.get_state() == GoalStatus.PREEMPTED, 5, "cancelled")
+        self.assert_release_never_squeezes()
+
+    def test_release_after_a_preempted_hold_never_squeezes(self):
+        self.assertTrue(self.set_mode("hold").success)
+        self.client.send_goal(trajectory_goal([0.0, 0.0], 2.0))
+        self.wait_forces_near(1.0)
+        # The release itself preempts the holding goal.
+        self.assert_release_never_squeezes()
 
     def test_01_loaded_and_running_beside_a_stopped_stock_jtc(self):
         self.assertEqual(self.controller_state("gripper_controller"), "running")
@@ -270,7 +330,9 @@ class GraspActions(unittest.TestCase):
         self.assertTrue(self.place(mass=0.0, diameter=0.05, stiffness=1000.0, offset=0.0).success)
         self.assertTrue(self.grasp())
         self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED)
-        self.assertEqual(self.client.get_result().error_code, FollowJointTrajectoryResult.SUCCESSFUL)
+        self.assertEqual(
+            self.client.get_result().error_code, FollowJointTrajectoryResult.SUCCESSFUL
+        )
 
     def test_an_empty_goal_stops_as_in_jtc(self):
         empty = trajectory_goal([0.0, 0.0], 1.0)
