@@ -142,6 +142,11 @@ if(TGC_HAVE_ROS_CONTROL)
     target_include_directories(test_jtc_equivalence PRIVATE test/ros)
     target_link_libraries(test_jtc_equivalence tactile_grasp_controller_plugin
                           tactile_grasp_fake_hw)
+    add_rostest_gtest(test_jtc_compatibility test/ros/jtc_compatibility.test
+      test/ros/test_jtc_compatibility.cpp)
+    target_include_directories(test_jtc_compatibility PRIVATE test/ros)
+    target_link_libraries(test_jtc_compatibility tactile_grasp_controller_plugin
+                          tactile_grasp_fake_hw)
     add_rostest_gtest(test_release test/ros/release.test test/ros/test_release.cpp)
     target_include_directories(test_release PRIVATE test/ros)
     target_link_libraries(test_release tactile_grasp_controller_plugin tactile_grasp_fake_hw)

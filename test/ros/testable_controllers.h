@@ -10,6 +10,7 @@ struct TestableTactile : tactile_grasp_controller::TactileGraspController {
   using tactile_grasp_controller::TactileGraspController::cancelCB;
   using tactile_grasp_controller::TactileGraspController::goalCB;
   using tactile_grasp_controller::TactileGraspController::initRequest;
+  using tactile_grasp_controller::TactileGraspController::queryStateService;
   using tactile_grasp_controller::TactileGraspController::solvePendingClosure;
   using tactile_grasp_controller::TactileGraspController::tactileCallback;
   using tactile_grasp_controller::TactileGraspController::trajectoryCommandCB;
@@ -19,6 +20,7 @@ struct TestableJtc : tactile_grasp_controller::JointTrajectoryControllerBase {
   using tactile_grasp_controller::JointTrajectoryControllerBase::cancelCB;
   using tactile_grasp_controller::JointTrajectoryControllerBase::goalCB;
   using tactile_grasp_controller::JointTrajectoryControllerBase::initRequest;
+  using tactile_grasp_controller::JointTrajectoryControllerBase::queryStateService;
   using tactile_grasp_controller::JointTrajectoryControllerBase::trajectoryCommandCB;
 };
 

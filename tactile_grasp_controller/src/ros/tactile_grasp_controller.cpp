@@ -295,10 +295,11 @@ void TactileGraspController::updateFuncExtensionPoint(const Trajectory& curr_tra
 }
 
 void TactileGraspController::writeCommand() {
-  sent_command_.overriding = grasp_running_;
+  sent_command_.overriding = false;
   for (std::size_t j = 0; j < this->joint_names_.size(); ++j) {
     sent_command_.position[j] = sent_(j);
     if (!grasp_running_) sent_command_.held[j] = false;
+    sent_command_.overriding = sent_command_.overriding || sent_command_.held[j];
   }
   sent_out_.writeFromTheOnlyWriter(sent_command_);
 }

@@ -120,9 +120,13 @@ void TactileGraspController::cancelCB(GoalHandle gh) {
   std::lock_guard<std::mutex> guard(trajectory_mutex_);
   RealtimeGoalHandlePtr active(this->rt_active_goal_);
   const bool ours = active && active->gh_ == gh;
+  sent_out_.read(last_sent_seen_);
   JointTrajectoryControllerBase::cancelCB(gh);  // JTC's: ends the goal, holds where it is
-  // During a grasp "where it is" is the command being sent: the force it has, never more.
-  if (ours) hold_requested_.store(true, std::memory_order_release);
+  // Once the plugin commands something of its own (a contact, force control), "where it is" is
+  // the command being sent: the force it has, never more. Before that, JTC's hold as it is.
+  if (ours && last_sent_seen_.overriding) {
+    hold_requested_.store(true, std::memory_order_release);
+  }
 }
 
 // ---- Real-time -----------------------------------------------------------------------------

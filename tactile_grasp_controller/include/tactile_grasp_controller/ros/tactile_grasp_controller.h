@@ -76,7 +76,7 @@ class TactileGraspController : public JointTrajectoryControllerBase {
 
   // What the loop sends, for the non-real-time side to start new trajectories from.
   struct SentCommand {
-    bool overriding = false;  // a grasp is running: the command is the plugin's, not JTC's
+    bool overriding = false;  // some joint's command is the plugin's, not JTC's trajectory
     std::array<double, kMaxJoints> position{};
     std::array<bool, kMaxJoints> held{};  // the joint's command is not JTC's trajectory
   };
