@@ -4,6 +4,9 @@
 
 base_link: gripper_link                 # frame every vector is expressed in
 joints: [gripper_left_finger_joint, gripper_right_finger_joint]
+# The sensor frames are links of urdf/tiago_tactile_gripper.urdf (the fake gripper). A real
+# TIAGo's stock description has no such links: launch/tiago_tactile_gripper.launch replaces
+# `sensors` by config/tiago_gripper_stock_urdf.yaml (parent finger links and origins).
 sensors:
   - name: left                          # name in the tactile message
     frame: gripper_left_fingertip_sensor_link

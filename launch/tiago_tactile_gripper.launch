@@ -9,11 +9,17 @@
   <arg name="labjack" default="true" doc="start the LabJack publisher (false: forces come from elsewhere)"/>
   <arg name="labjack_rate" default="0" doc="Hz, 0: as fast as the U6 answers (about 178 Hz for two bridges)"/>
   <arg name="tactile_source" default="topic" doc="topic, or hardware when the robot's RobotHW exposes the sensors"/>
+  <arg name="sensors" default="$(find tactile_grasp_controller)/config/tiago_gripper_stock_urdf.yaml"
+       doc="YAML with the grasp parameters' `sensors`, loaded over config/tiago_gripper.yaml: by default the stock robot description's finger links with the fingertips' origins"/>
 
   <!-- The running stock controller read its parameters when it was loaded: replacing them
        now does not disturb it until the swap. -->
   <rosparam file="$(find tactile_grasp_controller)/config/tiago_gripper_controllers.yaml" command="load"/>
   <rosparam file="$(find tactile_grasp_controller)/config/tiago_gripper.yaml" ns="gripper_controller/grasp" command="load"/>
+  <!-- TIAGo's stock description has no fingertip sensor links: replace the sensors of
+       config/tiago_gripper.yaml (made for urdf/tiago_tactile_gripper.urdf) by finger links and
+       origins. -->
+  <rosparam file="$(arg sensors)" ns="gripper_controller/grasp" command="load"/>
   <param name="gripper_controller/tactile_source" value="$(arg tactile_source)"/>
 
   <node if="$(arg labjack)" name="labjack_publisher" pkg="tactile_grasp_controller"

@@ -27,6 +27,34 @@ namespace {
          << "no error for " << field << " containing '" << fragment << "'; got:" << all;
 }
 
+// A two-finger parameter set whose left sensor is `left` (a YAML flow map), the rest defaults.
+std::string withLeftSensor(const std::string& left) {
+  return "base_link: gripper_link\n"
+         "joints: [gripper_left_finger_joint, gripper_right_finger_joint]\n"
+         "sensors:\n"
+         "  - " +
+         left +
+         "\n"
+         "  - {name: right, frame: gripper_right_fingertip_sensor_link, normal_axis: [0, 1, 0]}\n";
+}
+
+// Loading `yaml` fails with an error for `field` whose message contains `fragment`.
+::testing::AssertionResult yamlRejects(const std::string& yaml, const std::string& field,
+                                       const std::string& fragment) {
+  try {
+    core::parametersFromYaml(yaml);
+  } catch (const core::InvalidParameters& e) {
+    for (const auto& error : e.errors()) {
+      if (error.field == field && error.message.find(fragment) != std::string::npos) {
+        return ::testing::AssertionSuccess();
+      }
+    }
+    return ::testing::AssertionFailure()
+           << "no error for " << field << " containing '" << fragment << "'; got: " << e.what();
+  }
+  return ::testing::AssertionFailure() << "accepted:\n" << yaml;
+}
+
 }  // namespace
 
 TEST(Parameters, TiagoConfigHasThePapersValues) {
@@ -61,6 +89,36 @@ TEST(Parameters, EveryInvalidFieldIsNamedWithItsRange) {
       {[](auto& p) { p.sensors.clear(); }, "sensors", "at least one"},
       {[](auto& p) { p.sensors[1].name = "left"; }, "sensors[left].name", "listed twice"},
       {[](auto& p) { p.sensors[0].frame.clear(); }, "sensors[left].frame", "URDF link"},
+      {[](auto& p) {
+         p.sensors[0].frame.clear();
+         p.sensors[0].origin = core::FixedOrigin{};
+       },
+       "sensors[left].frame", "or give parent (a URDF link) and origin"},
+      {[](auto& p) {
+         p.sensors[0].parent = "gripper_left_finger_link";
+         p.sensors[0].origin = core::FixedOrigin{};
+       },
+       "sensors[left].parent", "either frame or parent with origin, not both"},
+      {[](auto& p) {
+         p.sensors[0].frame.clear();
+         p.sensors[0].parent = "gripper_left_finger_link";
+       },
+       "sensors[left].origin", "is required with parent"},
+      {[](auto& p) { p.sensors[0].origin = core::FixedOrigin{}; }, "sensors[left].origin",
+       "only used with parent"},
+      {[&](auto& p) {
+         p.sensors[0].frame.clear();
+         p.sensors[0].parent = "gripper_left_finger_link";
+         p.sensors[0].origin = core::FixedOrigin{{0.08, nan, 0.0}, {0.0, 0.0, 0.0}};
+       },
+       "sensors[left].origin.xyz", "three finite numbers"},
+      {[](auto& p) {
+         p.sensors[0].frame.clear();
+         p.sensors[0].parent = "gripper_left_finger_link";
+         p.sensors[0].origin = core::FixedOrigin{
+             {0.08, 0.005, 0.0}, {0.0, std::numeric_limits<double>::infinity(), 0.0}};
+       },
+       "sensors[left].origin.rpy", "three finite numbers"},
       {[](auto& p) {
          p.sensors[0].normal_axis = {0, 2, 0};
        },
@@ -174,4 +232,78 @@ TEST(Parameters, EnumNamesRoundTrip) {
     EXPECT_EQ(core::parseClosurePredicate(core::toString(predicate)), predicate);
   }
   EXPECT_THROW(core::parseContactModel("rigid"), std::invalid_argument);
+}
+
+TEST(Parameters, SensorsGivenAsParentAndOriginLoadFromYaml) {
+  const auto p = core::parametersFromYaml(
+      withLeftSensor("{name: left, parent: gripper_left_finger_link, normal_axis: [0, -1, 0], "
+                     "origin: {xyz: [0.08, 0.005, -0.01], rpy: [0.1, -0.2, 1.5707963]}}"));
+  ASSERT_EQ(p.sensors.size(), 2u);
+  const auto& left = p.sensors[0];
+  EXPECT_TRUE(left.frame.empty());
+  EXPECT_EQ(left.parent, "gripper_left_finger_link");
+  ASSERT_TRUE(left.origin.has_value());
+  EXPECT_EQ(left.origin->xyz, Eigen::Vector3d(0.08, 0.005, -0.01));
+  EXPECT_EQ(left.origin->rpy, Eigen::Vector3d(0.1, -0.2, 1.5707963));
+  // The other sensor keeps its frame; nothing else changes.
+  EXPECT_EQ(p.sensors[1].frame, "gripper_right_fingertip_sensor_link");
+  EXPECT_TRUE(p.sensors[1].parent.empty());
+  EXPECT_FALSE(p.sensors[1].origin.has_value());
+  // As in a URDF <origin>, xyz or rpy may be left out: zero.
+  const auto only_xyz = core::parametersFromYaml(
+      withLeftSensor("{name: left, parent: gripper_left_finger_link, origin: {xyz: [0.08, 0, 0]}, "
+                     "normal_axis: [0, -1, 0]}"));
+  EXPECT_EQ(only_xyz.sensors[0].origin->rpy, Eigen::Vector3d::Zero());
+  EXPECT_EQ(only_xyz.sensors[0].origin->xyz, Eigen::Vector3d(0.08, 0, 0));
+}
+
+TEST(Parameters, YamlSensorFrameErrorsNameTheField) {
+  const std::string parent = "name: left, parent: gripper_left_finger_link, ";
+  EXPECT_TRUE(yamlRejects(withLeftSensor("{name: left, normal_axis: [0, -1, 0]}"),
+                          "sensors[left].frame", "or give parent"));
+  EXPECT_TRUE(yamlRejects(withLeftSensor("{" + parent +
+                                         "frame: gripper_left_fingertip_sensor_link,"
+                                         " origin: {xyz: [0, 0, 0]}}"),
+                          "sensors[left].parent", "not both"));
+  EXPECT_TRUE(yamlRejects(withLeftSensor("{" + parent + "normal_axis: [0, -1, 0]}"),
+                          "sensors[left].origin", "required with parent"));
+  EXPECT_TRUE(yamlRejects(withLeftSensor("{name: left, frame: gripper_left_fingertip_sensor_link, "
+                                         "origin: {xyz: [0, 0, 0]}}"),
+                          "sensors[left].origin", "only used with parent"));
+  EXPECT_TRUE(yamlRejects(withLeftSensor("{" + parent + "origin: {xyz: [0.08, 0.005]}}"),
+                          "sensors[0].origin.xyz", "three components"));
+  EXPECT_TRUE(yamlRejects(withLeftSensor("{" + parent + "origin: {xyz: [a, b, c]}}"),
+                          "sensors[0].origin.xyz", "cannot be read"));
+  EXPECT_TRUE(yamlRejects(withLeftSensor("{" + parent + "origin: {xyz: [0, 0, 0], rpy: 0}}"),
+                          "sensors[0].origin.rpy", "cannot be read"));
+  EXPECT_TRUE(
+      yamlRejects(withLeftSensor("{" + parent + "origin: {xyz: [0, 0, 0], rpy: [.nan, 0, 0]}}"),
+                  "sensors[left].origin.rpy", "three finite numbers"));
+  EXPECT_TRUE(
+      yamlRejects(withLeftSensor("{" + parent + "origin: {xyz: [0, 0, 0], quat: [0, 0, 0, 1]}}"),
+                  "sensors[0].origin.quat", "not a key of origin"));
+  EXPECT_TRUE(yamlRejects(withLeftSensor("{" + parent + "origin: [0.08, 0.005, 0]}"),
+                          "sensors[0].origin", "must be a map"));
+  EXPECT_TRUE(yamlRejects(withLeftSensor("{" + parent + "offset: [0.08, 0.005, 0]}"),
+                          "sensors[0].offset", "not a known sensor parameter"));
+}
+
+TEST(Parameters, StockTiagoSensorsReplaceOnlyTheSensors) {
+  const auto base = gripperParameters();
+  const auto p = tgc_test::gripperParametersWith("config/tiago_gripper_stock_urdf.yaml");
+  EXPECT_TRUE(core::validate(p).empty());
+  ASSERT_EQ(p.sensors.size(), 2u);
+  const char* parents[] = {"gripper_left_finger_link", "gripper_right_finger_link"};
+  for (std::size_t s = 0; s < 2; ++s) {
+    EXPECT_EQ(p.sensors[s].name, base.sensors[s].name);
+    EXPECT_TRUE(p.sensors[s].frame.empty());
+    EXPECT_EQ(p.sensors[s].parent, parents[s]);
+    ASSERT_TRUE(p.sensors[s].origin.has_value());
+    EXPECT_DOUBLE_EQ(p.sensors[s].goal_force, base.sensors[s].goal_force);
+    EXPECT_DOUBLE_EQ(p.sensors[s].max_force, base.sensors[s].max_force);
+  }
+  EXPECT_EQ(p.base_link, base.base_link);
+  EXPECT_EQ(p.joints, base.joints);
+  EXPECT_DOUBLE_EQ(p.tuning.kp, base.tuning.kp);
+  EXPECT_DOUBLE_EQ(p.tuning.noise_threshold, base.tuning.noise_threshold);
 }

@@ -2,6 +2,7 @@
 
 #include <random>
 
+#include "tactile_grasp_controller/core/grasp_controller.h"
 #include "tactile_grasp_controller/core/sensor_kinematics.h"
 #include "test_support.h"
 
@@ -53,6 +54,62 @@ void expectJacobianMatchesFiniteDifferences(SensorKinematics& kinematics, std::u
     EXPECT_LT((numeric - jacobian).cwiseAbs().maxCoeff(), 1e-7) << "trial " << trial;
   }
 }
+
+// Every pose, normal and Jacobian of `a` and `b` agree over random joint positions.
+void expectSameKinematics(SensorKinematics& a, SensorKinematics& b, std::uint32_t seed,
+                          double lower, double upper) {
+  ASSERT_EQ(a.jointCount(), b.jointCount());
+  ASSERT_EQ(a.sensorCount(), b.sensorCount());
+  for (std::size_t s = 0; s < a.sensorCount(); ++s) {
+    EXPECT_EQ(a.chainJoints(s), b.chainJoints(s)) << "sensor " << s;
+  }
+  for (std::size_t j = 0; j < a.jointCount(); ++j) {
+    EXPECT_EQ(a.limits(j).lower, b.limits(j).lower);
+    EXPECT_EQ(a.limits(j).upper, b.limits(j).upper);
+  }
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uniform(lower, upper);
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::VectorXd q(static_cast<Eigen::Index>(a.jointCount()));
+    for (Eigen::Index j = 0; j < q.size(); ++j) q(j) = uniform(rng);
+    a.update(q);
+    b.update(q);
+    for (std::size_t s = 0; s < a.sensorCount(); ++s) {
+      EXPECT_LT((a.position(s) - b.position(s)).norm(), 1e-12) << "trial " << trial;
+      EXPECT_LT((a.normal(s) - b.normal(s)).norm(), 1e-12) << "trial " << trial;
+    }
+    EXPECT_LT((a.jacobian() - b.jacobian()).cwiseAbs().maxCoeff(), 1e-12) << "trial " << trial;
+  }
+}
+
+// The sensors of `p` given by their parent link and origin instead of their own link.
+std::vector<core::SensorParameters> attached(std::vector<core::SensorParameters> sensors,
+                                             const std::vector<std::string>& parents,
+                                             const std::vector<core::FixedOrigin>& origins) {
+  for (std::size_t s = 0; s < sensors.size(); ++s) {
+    sensors[s].frame.clear();
+    sensors[s].parent = parents[s];
+    sensors[s].origin = origins[s];
+  }
+  return sensors;
+}
+
+// `text` with its one occurrence of `from` replaced by `to`.
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  EXPECT_EQ(text.find(from, at + 1), std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+// The three-finger hand with a_tip_mount turned and shifted: the sensor frame of finger a is
+// then not parallel to its last link.
+const char* const kHandTipMount =
+    "<child link=\"a_tip_sensor\"/>\n    <origin xyz=\"0 0 0.040000\" rpy=\"0 0 0\"/>";
+const char* const kTurnedHandTipMount =
+    "<child link=\"a_tip_sensor\"/>\n    <origin xyz=\"0.004 -0.003 0.041\" "
+    "rpy=\"0.3 -0.5 1.1\"/>";
+const core::FixedOrigin kTurnedOrigin{{0.004, -0.003, 0.041}, {0.3, -0.5, 1.1}};
 
 }  // namespace
 
@@ -149,4 +206,134 @@ TEST(SensorKinematics, ClearErrors) {
   hp.sensors[0].frame = "b_tip_sensor";
   expectError([&] { SensorKinematics(tgc_test::handUrdf(), hp.base_link, hp.joints, hp.sensors); },
               "is not controlled");
+}
+
+TEST(SensorKinematics, ParentAndOriginEqualTheUrdfSensorLinks) {
+  // The gripper: the repository's URDF with its fingertip sensor links against the same URDF
+  // without them, the sensors given by finger link and the removed joints' origins.
+  const auto p = tgc_test::gripperParameters();
+  SensorKinematics with_links(tgc_test::gripperUrdf(), p.base_link, p.joints, p.sensors);
+  SensorKinematics without_links(
+      tgc_test::readFile("test/urdf/tiago_gripper_without_sensor_links.urdf"), p.base_link,
+      p.joints,
+      attached(p.sensors, {"gripper_left_finger_link", "gripper_right_finger_link"},
+               {{{0.08, 0.005, 0.0}, {0, 0, 0}}, {{0.08, -0.005, 0.0}, {0, 0, 0}}}));
+  expectSameKinematics(with_links, without_links, 3, 0.0, 0.045);
+
+  // The hand, revolute joints: each sensor by its own link or by its last finger link and
+  // the tip mount's origin, in the same URDF.
+  const auto hp = tgc_test::handParameters();
+  SensorKinematics by_link(tgc_test::handUrdf(), hp.base_link, hp.joints, hp.sensors);
+  SensorKinematics by_parent(
+      tgc_test::handUrdf(), hp.base_link, hp.joints,
+      attached(hp.sensors, {"a_link3", "b_link3", "c_link2"},
+               {{{0, 0, 0.04}, {0, 0, 0}}, {{0, 0, 0.04}, {0, 0, 0}}, {{0, 0, 0.06}, {0, 0, 0}}}));
+  expectSameKinematics(by_link, by_parent, 5, -1.0, 1.0);
+}
+
+TEST(SensorKinematics, OriginRpyFollowsTheUrdfConvention) {
+  // A turned and shifted sensor mount, once as a URDF joint and once as parent + origin; the
+  // normal axis is not a coordinate axis, so every rotation angle shows in the normal.
+  const std::string urdf = replaced(tgc_test::handUrdf(), kHandTipMount, kTurnedHandTipMount);
+  auto hp = tgc_test::handParameters();
+  hp.sensors[0].normal_axis = Eigen::Vector3d(-1.0, 0.4, 0.7).normalized();
+  SensorKinematics by_link(urdf, hp.base_link, hp.joints, hp.sensors);
+  auto sensors = hp.sensors;
+  sensors[0].frame.clear();
+  sensors[0].parent = "a_link3";
+  sensors[0].origin = kTurnedOrigin;
+  SensorKinematics by_parent(urdf, hp.base_link, hp.joints, sensors);
+  expectSameKinematics(by_link, by_parent, 13, -1.0, 1.0);
+  // And the turn matters: the unturned mount gives another normal.
+  SensorKinematics unturned(tgc_test::handUrdf(), hp.base_link, hp.joints, hp.sensors);
+  unturned.update(Eigen::VectorXd::Zero(9));
+  by_parent.update(Eigen::VectorXd::Zero(9));
+  EXPECT_GT((unturned.normal(0) - by_parent.normal(0)).norm(), 0.1);
+  EXPECT_GT((unturned.position(0) - by_parent.position(0)).norm(), 1e-3);
+}
+
+TEST(SensorKinematics, ParentAndOriginJacobianMatchesFiniteDifferences) {
+  const auto p = tgc_test::gripperParameters();
+  SensorKinematics gripper_by_parent(
+      tgc_test::readFile("test/urdf/tiago_gripper_without_sensor_links.urdf"), p.base_link,
+      p.joints,
+      attached(p.sensors, {"gripper_left_finger_link", "gripper_right_finger_link"},
+               {{{0.08, 0.005, 0.0}, {0.2, 0.1, -0.3}}, {{0.08, -0.005, 0.0}, {0, 0, 0}}}));
+  expectJacobianMatchesFiniteDifferences(gripper_by_parent, 17, 0.0, 0.045);
+  const auto hp = tgc_test::handParameters();
+  SensorKinematics hand_by_parent(
+      tgc_test::handUrdf(), hp.base_link, hp.joints,
+      attached(hp.sensors, {"a_link3", "b_link2", "c_link2"},
+               {kTurnedOrigin, {{0.01, 0.0, 0.05}, {0, 0.4, 0}}, {{0, 0.005, 0.06}, {0.1, 0, 0}}}));
+  expectJacobianMatchesFiniteDifferences(hand_by_parent, 19, -1.0, 1.0);
+}
+
+TEST(SensorKinematics, ParentAndOriginErrorsNameTheSensorAndTheLink) {
+  const auto p = tgc_test::gripperParameters();
+  const std::string bare = tgc_test::readFile("test/urdf/tiago_gripper_without_sensor_links.urdf");
+  auto expectError = [](auto build, const std::string& fragment) {
+    try {
+      build();
+      ADD_FAILURE() << "expected KinematicsError containing '" << fragment << "'";
+    } catch (const KinematicsError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  // What a stock robot description does to a configuration that names sensor links: the
+  // error says which sensor, which link, and what to do instead.
+  expectError([&] { SensorKinematics(bare, p.base_link, p.joints, p.sensors); },
+              "sensor 'left': frame 'gripper_left_fingertip_sensor_link' is not a link of robot "
+              "'tiago_tactile_gripper' (without a link at the sensor, give parent and origin)");
+  const auto good = attached(p.sensors, {"gripper_left_finger_link", "gripper_right_finger_link"},
+                             {{{0.08, 0.005, 0.0}, {0, 0, 0}}, {{0.08, -0.005, 0.0}, {0, 0, 0}}});
+  auto sensors = good;
+  sensors[1].parent = "gripper_right_finger";
+  expectError([&] { SensorKinematics(bare, p.base_link, p.joints, sensors); },
+              "sensor 'right': parent 'gripper_right_finger' is not a link of robot "
+              "'tiago_tactile_gripper'");
+  sensors = good;
+  sensors[0].origin.reset();
+  expectError([&] { SensorKinematics(bare, p.base_link, p.joints, sensors); },
+              "sensor 'left': parent 'gripper_left_finger_link' needs an origin");
+  sensors = good;
+  sensors[0].frame = "gripper_left_finger_link";
+  expectError([&] { SensorKinematics(bare, p.base_link, p.joints, sensors); },
+              "sensor 'left': give either frame or parent with origin");
+  sensors = good;
+  sensors[1].parent = "gripper_link";  // the base itself: nothing moves the sensor
+  expectError([&] { SensorKinematics(bare, p.base_link, p.joints, sensors); },
+              "sensor 'right': the chain from 'gripper_link' to parent 'gripper_link' has no "
+              "controlled joint");
+  sensors = good;
+  sensors[1].parent = "gripper_left_finger_link";  // on the left finger: not this controller's
+  expectError(
+      [&] { SensorKinematics(bare, p.base_link, {"gripper_right_finger_joint"}, sensors); },
+      "sensor 'left': joint 'gripper_left_finger_joint' on the chain from 'gripper_link' is not "
+      "controlled");
+}
+
+TEST(SensorKinematics, StockTiagoConfigurationOnTheStockGripper) {
+  // config/tiago_gripper_stock_urdf.yaml over config/tiago_gripper.yaml (as the TIAGo launch
+  // loads them) on the stock gripper's kinematics: the fingers oppose along gripper_link's x.
+  const auto p = tgc_test::gripperParametersWith("config/tiago_gripper_stock_urdf.yaml");
+  const std::string urdf = tgc_test::readFile("test/urdf/tiago_stock_gripper.urdf");
+  SensorKinematics k(urdf, p.base_link, p.joints, p.sensors);
+  const double q_left = 0.03, q_right = 0.01;
+  k.update(Eigen::Vector2d(q_left, q_right));
+  EXPECT_TRUE(k.position(0).isApprox(Eigen::Vector3d(-q_left, 0.0, -0.165)));
+  EXPECT_TRUE(k.position(1).isApprox(Eigen::Vector3d(q_right, 0.0, -0.165)));
+  EXPECT_TRUE(k.normal(0).isApprox(Eigen::Vector3d::UnitX()));
+  EXPECT_TRUE(k.normal(1).isApprox(-Eigen::Vector3d::UnitX()));
+  // Each normal points at the other contact, and closing a finger (q down) pushes along it.
+  EXPECT_GT(k.normal(0).dot(k.position(1) - k.position(0)), 0.0);
+  EXPECT_GT(k.normal(1).dot(k.position(0) - k.position(1)), 0.0);
+  Eigen::MatrixXd expected = Eigen::MatrixXd::Zero(6, 2);
+  expected(0, 0) = -1.0;
+  expected(3, 1) = 1.0;
+  EXPECT_TRUE(k.jacobian().isApprox(expected));
+  EXPECT_DOUBLE_EQ(k.limits(0).upper, 0.045);
+  EXPECT_DOUBLE_EQ(k.limits(1).upper, 0.045);
+  expectJacobianMatchesFiniteDifferences(k, 23, 0.0, 0.045);
+  // The whole core accepts it (force closure of the two contacts included).
+  EXPECT_NO_THROW(core::GraspController(p, urdf, /*start_worker=*/false));
 }

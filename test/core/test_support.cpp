@@ -1,5 +1,7 @@
 #include "test_support.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -23,6 +25,16 @@ core::GraspParameters gripperParameters() {
 }
 
 std::string gripperUrdf() { return readFile("urdf/tiago_tactile_gripper.urdf"); }
+
+core::GraspParameters gripperParametersWith(const std::string& overlay) {
+  YAML::Node merged = YAML::LoadFile(sourcePath("config/tiago_gripper.yaml"));
+  for (const auto& item : YAML::LoadFile(sourcePath(overlay))) {
+    merged[item.first.as<std::string>()] = item.second;
+  }
+  YAML::Emitter text;
+  text << merged;
+  return core::parametersFromYaml(text.c_str());
+}
 
 core::GraspParameters handParameters() {
   core::GraspParameters p;

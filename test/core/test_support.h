@@ -17,6 +17,9 @@ std::string readFile(const std::string& relative);
 
 core::GraspParameters gripperParameters();
 std::string gripperUrdf();
+// config/tiago_gripper.yaml with the top-level keys of `overlay` (a YAML file of the
+// repository) put over it, as rosparam does when a launch file loads both into one namespace.
+core::GraspParameters gripperParametersWith(const std::string& overlay);
 core::GraspParameters handParameters();
 std::string handUrdf();
 

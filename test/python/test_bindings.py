@@ -42,6 +42,33 @@ def test_wrong_urdf_frame_is_a_kinematics_error():
         _core.GraspController(parameters, urdf)
 
 
+def test_sensors_given_by_parent_link_and_origin():
+    parameters, urdf = gripper()
+    bare = resources.project_root() / "test" / "urdf" / "tiago_gripper_without_sensor_links.urdf"
+    sensors = parameters.sensors
+    for sensor, side, y in zip(sensors, ("left", "right"), (0.005, -0.005), strict=True):
+        sensor.frame = ""
+        sensor.parent = f"gripper_{side}_finger_link"
+        sensor.origin = _core.FixedOrigin([0.08, y, 0.0])
+    assert sensors[0].origin.xyz == [0.08, 0.005, 0.0]
+    assert sensors[0].origin.rpy == [0.0, 0.0, 0.0]
+    parameters.sensors = sensors
+    assert _core.validate(parameters) == []
+    by_parent = _core.GraspController(parameters, bare.read_text())
+    by_frame = _core.GraspController(gripper()[0], urdf)
+    for controller in (by_parent, by_frame):
+        controller.start(0.0, [0.03, 0.03])
+    touching = [_core.TactileSample(0.5, 0.01), _core.TactileSample(0.0, 0.01)]
+    assert by_parent.update(0.011, 0.001, [0.03, 0.03], [0.0, 0.0], touching) == by_frame.update(
+        0.011, 0.001, [0.03, 0.03], [0.0, 0.0], touching
+    )
+    sensors[0].origin = None
+    parameters.sensors = sensors
+    assert _core.validate(parameters)[0][0] == "sensors[left].origin"
+    with pytest.raises(ValueError, match="xyz needs three components"):
+        _core.FixedOrigin([0.08, 0.0])
+
+
 def test_controller_update_follows_the_trajectory_without_contact():
     parameters, urdf = gripper()
     controller = _core.GraspController(parameters, urdf)

@@ -102,10 +102,33 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("noise_threshold", &ForceControlTuning::noise_threshold)
       .def_readwrite("mode", &ForceControlTuning::mode);
 
+  auto vector3 = [](const char* field) {
+    return [field](const std::vector<double>& v) {
+      if (v.size() != 3) throw py::value_error(std::string(field) + " needs three components");
+      return Eigen::Vector3d(v[0], v[1], v[2]);
+    };
+  };
+  py::class_<FixedOrigin>(m, "FixedOrigin")
+      .def(py::init<>())
+      .def(py::init([vector3](const std::vector<double>& xyz, const std::vector<double>& rpy) {
+             return FixedOrigin{vector3("xyz")(xyz), vector3("rpy")(rpy)};
+           }),
+           py::arg("xyz"), py::arg("rpy") = std::vector<double>{0.0, 0.0, 0.0})
+      .def_property(
+          "xyz",
+          [](const FixedOrigin& o) { return std::vector<double>(o.xyz.begin(), o.xyz.end()); },
+          [vector3](FixedOrigin& o, const std::vector<double>& v) { o.xyz = vector3("xyz")(v); })
+      .def_property(
+          "rpy",
+          [](const FixedOrigin& o) { return std::vector<double>(o.rpy.begin(), o.rpy.end()); },
+          [vector3](FixedOrigin& o, const std::vector<double>& v) { o.rpy = vector3("rpy")(v); });
+
   py::class_<SensorParameters>(m, "SensorParameters")
       .def(py::init<>())
       .def_readwrite("name", &SensorParameters::name)
       .def_readwrite("frame", &SensorParameters::frame)
+      .def_readwrite("parent", &SensorParameters::parent)
+      .def_readwrite("origin", &SensorParameters::origin)
       .def_readwrite("goal_force", &SensorParameters::goal_force)
       .def_readwrite("max_force", &SensorParameters::max_force)
       .def_property(

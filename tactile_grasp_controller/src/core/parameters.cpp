@@ -6,6 +6,7 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -100,7 +101,29 @@ std::vector<ParameterError> validate(const GraspParameters& p) {
     if (!sensor_names.insert(sensor.name).second) {
       check.fail(field + ".name", "'" + sensor.name + "' is listed twice");
     }
-    if (sensor.frame.empty()) check.fail(field + ".frame", "must name the sensor's URDF link");
+    // Where the sensor is: exactly one of frame or parent, origin with parent only.
+    const bool has_frame = !sensor.frame.empty();
+    const bool has_parent = !sensor.parent.empty();
+    if (!has_frame && !has_parent) {
+      check.fail(field + ".frame",
+                 "must name the sensor's URDF link, or give parent (a URDF link) and origin");
+    } else if (has_frame && has_parent) {
+      check.fail(field + ".parent", "give either frame or parent with origin, not both");
+    }
+    if (has_parent && !sensor.origin) {
+      check.fail(field + ".origin",
+                 "is required with parent: the sensor frame's xyz [m] and rpy [rad] in '" +
+                     sensor.parent + "'");
+    }
+    if (!has_parent && sensor.origin) check.fail(field + ".origin", "is only used with parent");
+    if (sensor.origin) {
+      if (!sensor.origin->xyz.allFinite()) {
+        check.fail(field + ".origin.xyz", "must be three finite numbers (m)");
+      }
+      if (!sensor.origin->rpy.allFinite()) {
+        check.fail(field + ".origin.rpy", "must be three finite numbers (rad)");
+      }
+    }
     const double norm = sensor.normal_axis.norm();
     if (!std::isfinite(norm) || std::abs(norm - 1.0) > 1e-6) {
       check.fail(field + ".normal_axis", "must be a unit vector, has norm " + number(norm));
@@ -169,11 +192,46 @@ T read(const YAML::Node& node, const std::string& field, std::vector<ParameterEr
   }
 }
 
+// Three numbers, or nothing (and an error naming the field).
+std::optional<Eigen::Vector3d> readVector3(const YAML::Node& node, const std::string& field,
+                                           std::vector<ParameterError>& errors) {
+  const auto values = read<std::vector<double>>(node, field, errors, {});
+  if (values.size() != 3) {
+    errors.push_back({field, "must have three components"});
+    return std::nullopt;
+  }
+  return Eigen::Vector3d(values[0], values[1], values[2]);
+}
+
+// origin: {xyz: [x, y, z], rpy: [roll, pitch, yaw]}, as a URDF <origin>; either may be left out
+// (zero).
+FixedOrigin readOrigin(const YAML::Node& node, const std::string& field,
+                       std::vector<ParameterError>& errors) {
+  FixedOrigin origin;
+  if (!node.IsMap()) {
+    errors.push_back({field, "must be a map {xyz: [x, y, z], rpy: [roll, pitch, yaw]} (m, rad)"});
+    return origin;
+  }
+  for (const auto& item : node) {
+    const auto key = item.first.as<std::string>();
+    if (key == "xyz" || key == "rpy") {
+      if (const auto v = readVector3(item.second, field + "." + key, errors)) {
+        (key == "xyz" ? origin.xyz : origin.rpy) = *v;
+      }
+    } else {
+      errors.push_back({field + "." + key, "is not a key of origin (xyz, rpy)"});
+    }
+  }
+  return origin;
+}
+
 void readSensor(const YAML::Node& node, std::size_t index, SensorParameters& sensor,
                 std::vector<ParameterError>& errors) {
   const std::string field = "sensors[" + std::to_string(index) + "]";
   if (!node.IsMap()) {
-    errors.push_back({field, "must be a map with name, frame, normal_axis, goal_force, max_force"});
+    errors.push_back({field,
+                      "must be a map with name, frame (or parent and origin), normal_axis, "
+                      "goal_force, max_force"});
     return;
   }
   for (const auto& item : node) {
@@ -183,12 +241,13 @@ void readSensor(const YAML::Node& node, std::size_t index, SensorParameters& sen
       sensor.name = read<std::string>(value, field + ".name", errors, "");
     } else if (key == "frame") {
       sensor.frame = read<std::string>(value, field + ".frame", errors, "");
+    } else if (key == "parent") {
+      sensor.parent = read<std::string>(value, field + ".parent", errors, "");
+    } else if (key == "origin") {
+      sensor.origin = readOrigin(value, field + ".origin", errors);
     } else if (key == "normal_axis") {
-      auto axis = read<std::vector<double>>(value, field + ".normal_axis", errors, {});
-      if (axis.size() != 3) {
-        errors.push_back({field + ".normal_axis", "must have three components"});
-      } else {
-        sensor.normal_axis = Eigen::Vector3d(axis[0], axis[1], axis[2]);
+      if (const auto axis = readVector3(value, field + ".normal_axis", errors)) {
+        sensor.normal_axis = *axis;
       }
     } else if (key == "goal_force") {
       sensor.goal_force = read<double>(value, field + ".goal_force", errors, sensor.goal_force);

@@ -45,13 +45,35 @@ SensorKinematics::SensorKinematics(const std::string& urdf_xml, const std::strin
   for (std::size_t s = 0; s < sensors.size(); ++s) {
     const auto& sensor = sensors[s];
     auto& c = chains_[s];
-    if (!model->getLink(sensor.frame)) {
-      throw KinematicsError("sensor '" + sensor.name + "': frame '" + sensor.frame +
-                            "' is not a link of robot '" + model->getName() + "'");
+    // The chain ends at the sensor's own link, or at its parent link plus one fixed segment.
+    const bool attached = !sensor.parent.empty();
+    if (attached == !sensor.frame.empty()) {
+      throw KinematicsError("sensor '" + sensor.name +
+                            "': give either frame or parent with origin, not both or neither");
     }
-    if (!tree.getChain(base_link, sensor.frame, c.chain)) {
-      throw KinematicsError("sensor '" + sensor.name + "': no chain from '" + base_link + "' to '" +
-                            sensor.frame + "'");
+    if (attached && !sensor.origin) {
+      throw KinematicsError("sensor '" + sensor.name + "': parent '" + sensor.parent +
+                            "' needs an origin");
+    }
+    const std::string& link = attached ? sensor.parent : sensor.frame;
+    const std::string role = attached ? "parent" : "frame";
+    if (!model->getLink(link)) {
+      throw KinematicsError(
+          "sensor '" + sensor.name + "': " + role + " '" + link + "' is not a link of robot '" +
+          model->getName() + "'" +
+          (attached ? std::string()
+                    : std::string(" (without a link at the sensor, give parent and origin)")));
+    }
+    if (!tree.getChain(base_link, link, c.chain)) {
+      throw KinematicsError("sensor '" + sensor.name + "': no chain from '" + base_link + "' to " +
+                            role + " '" + link + "'");
+    }
+    if (attached) {
+      const FixedOrigin& o = *sensor.origin;
+      c.chain.addSegment(KDL::Segment(
+          sensor.name + "_sensor", KDL::Joint(sensor.name + "_sensor_origin", KDL::Joint::None),
+          KDL::Frame(KDL::Rotation::RPY(o.rpy.x(), o.rpy.y(), o.rpy.z()),
+                     KDL::Vector(o.xyz.x(), o.xyz.y(), o.xyz.z()))));
     }
     for (const auto& segment : c.chain.segments) {
       const auto& joint = segment.getJoint();
@@ -64,8 +86,8 @@ SensorKinematics::SensorKinematics(const std::string& urdf_xml, const std::strin
       c.joint_index.push_back(static_cast<int>(found - joints.begin()));
     }
     if (c.joint_index.empty()) {
-      throw KinematicsError("sensor '" + sensor.name + "': the chain from '" + base_link +
-                            "' to '" + sensor.frame + "' has no controlled joint");
+      throw KinematicsError("sensor '" + sensor.name + "': the chain from '" + base_link + "' to " +
+                            role + " '" + link + "' has no controlled joint");
     }
     c.fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(c.chain);
     c.jac_solver = std::make_unique<KDL::ChainJntToJacSolver>(c.chain);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -11,10 +12,22 @@
 
 namespace tactile_grasp_controller::core {
 
-// One fingertip force sensor.
+// A fixed transform in URDF's <origin> convention: the child frame is translated by xyz (m) in
+// the parent frame and rotated by rpy (rad): roll about x, pitch about y, yaw about z, fixed
+// axes, R = Rz(yaw) Ry(pitch) Rx(roll).
+struct FixedOrigin {
+  Eigen::Vector3d xyz = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();
+};
+
+// One fingertip force sensor. Its frame, whose origin is the contact point, is given in one of
+// two ways: `frame`, a URDF link, or `parent`, a URDF link, and `origin`, the sensor frame's
+// fixed pose relative to it (for robot descriptions without a link at the sensor).
 struct SensorParameters {
-  std::string name;   // as in the tactile message
-  std::string frame;  // URDF link whose origin is the contact point
+  std::string name;                   // as in the tactile message
+  std::string frame;                  // URDF link whose origin is the contact point, or empty
+  std::string parent;                 // URDF link the sensor is fixed to, or empty
+  std::optional<FixedOrigin> origin;  // with parent only (required there): sensor in parent
   // Unit vector, in the sensor frame, pointing from the sensor into the object: the direction
   // in which a positive force pushes the object.
   Eigen::Vector3d normal_axis{0.0, 0.0, 1.0};

@@ -1,6 +1,7 @@
-// Sensor kinematics from a URDF: one KDL chain from the hand base to each sensor frame, its
-// forward kinematics (contact point and normal) and the stacked sensor Jacobian of eq. (5),
-// mapped onto the controller's joint order.
+// Sensor kinematics from a URDF: one KDL chain from the hand base to each sensor frame (a URDF
+// link, or a parent link followed by the sensor's fixed origin), its forward kinematics
+// (contact point and normal) and the stacked sensor Jacobian of eq. (5), mapped onto the
+// controller's joint order.
 #pragma once
 
 #include <Eigen/Core>
@@ -31,9 +32,11 @@ struct JointLimits {
 
 class SensorKinematics {
  public:
-  // Non-real-time. Throws KinematicsError naming the culprit: an unparsable URDF, a missing
-  // base or sensor link, a controlled joint missing from the URDF, a chain with no controlled
-  // joint, or a movable joint on a chain that is not controlled.
+  // Non-real-time: every chain and solver is built here. Throws KinematicsError naming the
+  // culprit: an unparsable URDF, a missing base link, sensor frame or sensor parent link (with
+  // the sensor's name), a sensor with neither or both of frame and parent or a parent without
+  // origin, a controlled joint missing from the URDF, a chain with no controlled joint, or a
+  // movable joint on a chain that is not controlled.
   SensorKinematics(const std::string& urdf_xml, const std::string& base_link,
                    const std::vector<std::string>& joints,
                    const std::vector<SensorParameters>& sensors);
