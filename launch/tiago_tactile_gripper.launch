@@ -30,6 +30,9 @@
     <param name="topic" value="/tactile_forces"/>
   </node>
 
+  <!-- Loads the replacement under a probe name first; if it does not load, the stock
+       controller keeps running and this node (and so the launch) ends with status 1. Any later
+       failure, and the launch's shutdown, bring the stock controller back. -->
   <node name="swap_gripper_controller" pkg="tactile_grasp_controller" type="swap_controller.py"
         args="--stay gripper_controller" output="screen" required="true"/>
 </launch>

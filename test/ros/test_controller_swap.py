@@ -1,9 +1,12 @@
 #!/usr/bin/env python3
 """rostest: swap_controller.py replaces the running stock gripper_controller by the tactile
 controller under the same name; clients of its action keep working and now grasp by touch. A
-swap to a controller that cannot load fails loudly and leaves nothing half-started."""
+replacement that cannot load (a sensor frame the URDF lacks, an unknown type) fails loudly and
+leaves the stock controller running; with --stay, shutting the swap down brings the stock
+controller back."""
 
 import os
+import signal
 import subprocess
 import unittest
 
@@ -30,14 +33,30 @@ def load_yaml(relative):
         return yaml.safe_load(stream)
 
 
+SCRIPT = package_path("tactile_grasp_controller", "nodes", "swap_controller.py")
+PROBE = "gripper_controller_swap_probe"
+
+
 def swap_controller():
-    script = package_path("tactile_grasp_controller", "nodes", "swap_controller.py")
     return subprocess.run(
-        [script, "gripper_controller", "--timeout", "10"],
+        [SCRIPT, "gripper_controller", "--timeout", "10"],
         capture_output=True,
         text=True,
         timeout=60,
     )
+
+
+def load_tactile_parameters(sensor_frame=None):
+    """What the TIAGo launch loads over the stock controller's parameters; `sensor_frame`
+    replaces the left sensor's frame."""
+    rospy.set_param(
+        "/gripper_controller",
+        load_yaml("config/tiago_gripper_controllers.yaml")["gripper_controller"],
+    )
+    grasp = load_yaml("config/tiago_gripper.yaml")
+    if sensor_frame:
+        grasp["sensors"][0]["frame"] = sensor_frame
+    rospy.set_param("/gripper_controller/grasp", grasp)
 
 
 class ControllerSwap(unittest.TestCase):
@@ -54,17 +73,69 @@ class ControllerSwap(unittest.TestCase):
                 return controller.state, controller.type
         return None, None
 
-    def test_1_the_stock_controller_is_replaced_and_its_clients_now_grasp_by_touch(self):
-        wait_for(lambda: self.gripper_controller() == ("running", STOCK), 30, "stock JTC running")
-        # What the TIAGo launch loads over the stock controller's parameters.
-        rospy.set_param(
-            "/gripper_controller",
-            load_yaml("config/tiago_gripper_controllers.yaml")["gripper_controller"],
+    def controllers(self):
+        return {c.name: (c.state, c.type) for c in self.list_controllers().controller}
+
+    def assert_stock_controller_runs_and_serves_goals(self, output):
+        self.assertEqual(self.gripper_controller(), ("running", STOCK), output)
+        self.assertNotIn(PROBE, self.controllers())
+        self.assertFalse(rospy.has_param(f"/{PROBE}"))
+        client = actionlib.SimpleActionClient(
+            "/gripper_controller/follow_joint_trajectory", FollowJointTrajectoryAction
         )
-        rospy.set_param("/gripper_controller/grasp", load_yaml("config/tiago_gripper.yaml"))
+        self.assertTrue(client.wait_for_server(rospy.Duration(10)))
+        client.send_goal(trajectory_goal([0.04, 0.04], 0.5))  # open: no object in the way
+        self.assertTrue(client.wait_for_result(rospy.Duration(20)))
+        self.assertEqual(client.get_state(), GoalStatus.SUCCEEDED)
+
+    def test_1_a_replacement_with_a_missing_sensor_frame_leaves_the_stock_controller(self):
+        wait_for(lambda: self.gripper_controller() == ("running", STOCK), 30, "stock JTC running")
+        load_tactile_parameters(sensor_frame="no_such_link")
+        swapped = swap_controller()
+        output = swapped.stderr + swapped.stdout
+        self.assertEqual(swapped.returncode, 1, output)
+        self.assertIn(f"the replacement {TACTILE} does not load", output)
+        self.assertIn("gripper_controller was not touched", output)
+        self.assert_stock_controller_runs_and_serves_goals(output)
+
+    def test_2_a_replacement_of_unknown_type_leaves_the_stock_controller(self):
+        load_tactile_parameters()
+        rospy.set_param("/gripper_controller/type", "no_such_package/NoSuchController")
+        swapped = swap_controller()
+        output = swapped.stderr + swapped.stdout
+        self.assertEqual(swapped.returncode, 1, output)
+        self.assertIn("the replacement no_such_package/NoSuchController does not load", output)
+        self.assert_stock_controller_runs_and_serves_goals(output)
+
+    def test_3_staying_swap_restores_the_stock_controller_on_shutdown(self):
+        load_tactile_parameters()
+        stay = subprocess.Popen(
+            [SCRIPT, "gripper_controller", "--timeout", "10", "--stay"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        try:
+            wait_for(
+                lambda: self.gripper_controller() == ("running", TACTILE), 30, "tactile running"
+            )
+            self.assertIsNone(stay.poll())
+            stay.send_signal(signal.SIGINT)
+            output, _ = stay.communicate(timeout=30)
+        finally:
+            if stay.poll() is None:
+                stay.kill()
+        self.assertEqual(stay.returncode, 0, output)
+        self.assertEqual(rospy.get_param("/gripper_controller/type"), STOCK)
+        self.assert_stock_controller_runs_and_serves_goals(output)
+
+    def test_4_the_stock_controller_is_replaced_and_its_clients_now_grasp_by_touch(self):
+        wait_for(lambda: self.gripper_controller() == ("running", STOCK), 30, "stock JTC running")
+        load_tactile_parameters()
         swapped = swap_controller()
         self.assertEqual(swapped.returncode, 0, swapped.stderr + swapped.stdout)
         self.assertEqual(self.gripper_controller(), ("running", TACTILE))
+        self.assertNotIn(PROBE, self.controllers())
 
         client = actionlib.SimpleActionClient(
             "/gripper_controller/follow_joint_trajectory", FollowJointTrajectoryAction
@@ -74,13 +145,6 @@ class ControllerSwap(unittest.TestCase):
         self.assertTrue(client.wait_for_result(rospy.Duration(20)))
         self.assertEqual(client.get_state(), GoalStatus.SUCCEEDED)
         self.assertIn("goal force", client.get_result().error_string)
-
-    def test_2_a_replacement_that_cannot_load_fails_loudly(self):
-        rospy.set_param("/gripper_controller/type", "no_such_package/NoSuchController")
-        swapped = swap_controller()
-        self.assertEqual(swapped.returncode, 1)
-        self.assertIn("could not load gripper_controller", swapped.stderr + swapped.stdout)
-        self.assertEqual(self.gripper_controller(), (None, None))
 
 
 if __name__ == "__main__":
