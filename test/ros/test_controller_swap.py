@@ -46,9 +46,9 @@ def swap_controller():
     )
 
 
-def load_tactile_parameters(sensor_frame=None):
+def load_tactile_parameters(sensor_frame=None, sensors=None):
     """What the TIAGo launch loads over the stock controller's parameters; `sensor_frame`
-    replaces the left sensor's frame."""
+    replaces the left sensor's frame, `sensors` (a YAML file) the sensors."""
     rospy.set_param(
         "/gripper_controller",
         load_yaml("config/tiago_gripper_controllers.yaml")["gripper_controller"],
@@ -56,6 +56,8 @@ def load_tactile_parameters(sensor_frame=None):
     grasp = load_yaml("config/tiago_gripper.yaml")
     if sensor_frame:
         grasp["sensors"][0]["frame"] = sensor_frame
+    if sensors:
+        grasp.update(load_yaml(sensors))
     rospy.set_param("/gripper_controller/grasp", grasp)
 
 
@@ -108,7 +110,13 @@ class ControllerSwap(unittest.TestCase):
         self.assert_stock_controller_runs_and_serves_goals(output)
 
     def test_3_staying_swap_restores_the_stock_controller_on_shutdown(self):
-        load_tactile_parameters()
+        # With the real TIAGo's sensors (parent finger links and origins, which this URDF has
+        # too): the parameters of the TIAGo launch load through the parameter server.
+        load_tactile_parameters(sensors="config/tiago_gripper_stock_urdf.yaml")
+        self.assertEqual(
+            rospy.get_param("/gripper_controller/grasp/sensors")[0]["parent"],
+            "gripper_left_finger_link",
+        )
         stay = subprocess.Popen(
             [SCRIPT, "gripper_controller", "--timeout", "10", "--stay"],
             stdout=subprocess.PIPE,
