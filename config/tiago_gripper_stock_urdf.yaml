@@ -1,10 +1,10 @@
 # The fingertip sensors of a real TIAGo whose robot description is PAL's stock one, which has no
 # fingertip sensor links: each sensor is given by the finger link it is fixed to (`parent`) and
-# its pose there (`origin`, URDF convention: xyz in m, rpy in rad). launch/tiago_tactile_gripper.launch
-# loads this file over config/tiago_gripper.yaml in gripper_controller/grasp, so it replaces
-# only `sensors`; every other grasp parameter comes from config/tiago_gripper.yaml. (The fake
-# gripper keeps config/tiago_gripper.yaml's `frame:` sensors, whose links are in
-# urdf/tiago_tactile_gripper.urdf.)
+# its pose there (`origin`, URDF convention: xyz in m, rpy in rad).
+# launch/tiago_tactile_gripper.launch loads this file over config/tiago_gripper.yaml in
+# gripper_controller/grasp, so it replaces only `sensors`; every other grasp parameter comes
+# from config/tiago_gripper.yaml. (The fake gripper keeps config/tiago_gripper.yaml's `frame:`
+# sensors, whose links are in urdf/tiago_tactile_gripper.urdf.)
 #
 # Where the numbers come from: pal_gripper_description, urdf/gripper.urdf.xacro
 # (github.com/pal-robotics/pal_gripper, kinetic-devel, TIAGo's ROS 1 release), instantiated by

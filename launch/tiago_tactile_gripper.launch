@@ -10,7 +10,7 @@
   <arg name="labjack_rate" default="0" doc="Hz, 0: as fast as the U6 answers (about 178 Hz for two bridges)"/>
   <arg name="tactile_source" default="topic" doc="topic, or hardware when the robot's RobotHW exposes the sensors"/>
   <arg name="sensors" default="$(find tactile_grasp_controller)/config/tiago_gripper_stock_urdf.yaml"
-       doc="YAML with the grasp parameters' `sensors`, loaded over config/tiago_gripper.yaml: by default the stock robot description's finger links with the fingertips' origins"/>
+       doc="YAML with the grasp `sensors` loaded over config/tiago_gripper.yaml (default: for the stock URDF)"/>
 
   <!-- The running stock controller read its parameters when it was loaded: replacing them
        now does not disturb it until the swap. -->
