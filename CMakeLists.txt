@@ -147,6 +147,10 @@ if(TGC_HAVE_ROS_CONTROL)
     target_include_directories(test_jtc_compatibility PRIVATE test/ros)
     target_link_libraries(test_jtc_compatibility tactile_grasp_controller_plugin
                           tactile_grasp_fake_hw)
+    add_rostest_gtest(test_tactile_input test/ros/tactile_input.test
+      test/ros/test_tactile_input.cpp)
+    target_include_directories(test_tactile_input PRIVATE test/ros)
+    target_link_libraries(test_tactile_input tactile_grasp_controller_plugin tactile_grasp_fake_hw)
     add_rostest_gtest(test_release test/ros/release.test test/ros/test_release.cpp)
     target_include_directories(test_release PRIVATE test/ros)
     target_link_libraries(test_release tactile_grasp_controller_plugin tactile_grasp_fake_hw)

@@ -10,81 +10,13 @@
 #include <cmath>
 #include <limits>
 
-#include "tactile_grasp_controller/ros/fake_gripper_hw.h"
-#include "testable_controllers.h"
+#include "fake_gripper_rig.h"
 
 namespace tgc = tactile_grasp_controller;
-using tgc::ros_glue::FakeGripperHW;
-using tgc_ros_test::TestableTactile;
+using tgc_ros_test::Rig;
+using tgc_ros_test::trajectoryTo;
 
 namespace {
-
-constexpr double kOffset = 0.012;  // m, the tape roll towards the left finger
-
-tgc::core::PlantConfig offsetTapeRoll() {
-  tgc::core::PlantConfig config;
-  config.with_object = true;
-  config.object.mass = 0.049;
-  config.object.diameter = 0.051;
-  config.object.stiffness = 1000.0;
-  config.object.offset = kOffset;
-  return config;
-}
-
-trajectory_msgs::JointTrajectory::Ptr trajectoryTo(double left, double right, double duration) {
-  auto msg = boost::make_shared<trajectory_msgs::JointTrajectory>();
-  msg->joint_names = {"gripper_left_finger_joint", "gripper_right_finger_joint"};
-  trajectory_msgs::JointTrajectoryPoint end;
-  end.positions = {left, right};
-  end.time_from_start = ros::Duration(duration);
-  msg->points = {end};
-  return msg;
-}
-
-struct Rig {
-  static constexpr double kStart = 1000.0;  // s, ROS time of the first cycle
-  FakeGripperHW hw{offsetTapeRoll(), 0.044, kStart};
-  TestableTactile controller;
-  ros::Time time{kStart};
-  const ros::Duration period{0.001};
-  bool topic = true;
-  double last_stamp[2] = {-1.0, -1.0};
-  hardware_interface::PositionJointInterface* joints =
-      hw.get<hardware_interface::PositionJointInterface>();
-
-  bool init(const std::string& ns) {
-    ros::NodeHandle root, nh(ns);
-    std::string source;
-    nh.param<std::string>("tactile_source", source, "topic");
-    topic = source == "topic";
-    controller_interface::ControllerBase::ClaimedResources claimed;
-    return controller.initRequest(&hw, root, nh, claimed) && controller.startRequest(time);
-  }
-  void cycle() {
-    hw.read();
-    if (topic) forwardSamples();
-    controller.update(time, period);
-    controller.solvePendingClosure();
-    hw.write(period.toSec());
-    time += period;
-  }
-  void forwardSamples() {  // what the fake node publishes, stamped at acquisition
-    if (!(hw.tactileStamp(0) > last_stamp[0]) && !(hw.tactileStamp(1) > last_stamp[1])) return;
-    auto msg = boost::make_shared<tgc::TactileForces>();
-    msg->header.stamp = ros::Time(std::max(hw.tactileStamp(0), hw.tactileStamp(1)));
-    msg->names = {"left", "right"};
-    msg->forces = {hw.tactileForce(0), hw.tactileForce(1)};
-    last_stamp[0] = hw.tactileStamp(0);
-    last_stamp[1] = hw.tactileStamp(1);
-    controller.tactileCallback(msg);
-  }
-  double command(int finger) const {
-    return joints->getHandle(FakeGripperHW::kJointNames[finger]).getCommand();
-  }
-  double maxForce() const {
-    return std::max(hw.plant().contactForce(0), hw.plant().contactForce(1));
-  }
-};
 
 struct Release {
   double min_command[2];

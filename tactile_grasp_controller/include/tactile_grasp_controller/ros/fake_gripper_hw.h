@@ -38,6 +38,8 @@ class FakeGripperHW : public hardware_interface::RobotHW {
   void placeObject(const core::ObjectConfig& object, bool present, double clock_origin);
   void push(double force) { plant_->setExternalForce(force); }
   void setFault(int sensor, SensorFault fault, double bias = 0.0);
+  // Replaces the stamp the controller sees until the next read() (a driver's bad stamp).
+  void corruptStamp(int sensor, double stamp) { tactile_stamp_[sensor] = stamp; }
 
   // The load cell as the controller sees it (faults applied): N, and ROS time of acquisition.
   double tactileForce(int sensor) const { return tactile_force_[sensor]; }

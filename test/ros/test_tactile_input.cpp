@@ -1,0 +1,94 @@
+// The plugin's tactile input against bad stamps, in one process on the fake gripper with
+// synthetic time (both sources where the fault can exist there): a sample stamped in the
+// future (+inf on the hardware interface, 100 s ahead on the topic) is rejected and counted and
+// never freezes a sensor at 0 N, so the finger still stops at the first touch; a sender whose
+// clock is off by less than max_stamp_skew grasps normally; one off by more is stale, the grasp
+// holds, and the reason is in the state.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include <cmath>
+#include <limits>
+
+#include "fake_gripper_rig.h"
+
+using tgc_ros_test::kOffset;
+using tgc_ros_test::Rig;
+using tgc_ros_test::trajectoryTo;
+
+namespace {
+
+// Closes on the offset tape roll; returns how far the object was pushed (m).
+double graspAndMeasure(Rig& rig, int cycles = 6000) {
+  rig.controller.trajectoryCommandCB(trajectoryTo(0.0, 0.0, 2.0));
+  for (int i = 0; i < cycles; ++i) rig.cycle();
+  return std::abs(rig.hw.plant().objectPosition() - kOffset);
+}
+
+TEST(TactileInput, AFutureStampOnTheTopicNeverFreezesASensor) {
+  Rig reference;
+  ASSERT_TRUE(reference.init("topic_controller"));
+  const double pushed = graspAndMeasure(reference);
+
+  Rig rig;
+  ASSERT_TRUE(rig.init("topic_controller"));
+  int forwarded = 0;
+  rig.stamp_of = [&forwarded](double stamp) {
+    return ++forwarded == 20 ? stamp + 100.0 : stamp;  // one sample 100 s ahead, early on
+  };
+  const double pushed_with_fault = graspAndMeasure(rig);
+  EXPECT_NEAR(pushed_with_fault, pushed, 0.5e-3);
+  for (int f = 0; f < 2; ++f) EXPECT_NEAR(rig.hw.plant().contactForce(f), 1.0, 0.15);
+}
+
+TEST(TactileInput, AnInfiniteStampOnTheHardwareInterfaceNeverFreezesASensor) {
+  // The fake RobotHW's stamps are doubles: a driver bug can hand the controller +inf.
+  Rig reference;
+  ASSERT_TRUE(reference.init("hardware_controller"));
+  const double pushed = graspAndMeasure(reference);
+
+  Rig rig;
+  ASSERT_TRUE(rig.init("hardware_controller"));
+  rig.controller.trajectoryCommandCB(trajectoryTo(0.0, 0.0, 2.0));
+  for (int i = 0; i < 6000; ++i) {
+    rig.hw.read();
+    if (i == 100) rig.hw.corruptStamp(0, std::numeric_limits<double>::infinity());
+    rig.controller.update(rig.time, rig.period);
+    rig.controller.solvePendingClosure();
+    rig.hw.write(rig.period.toSec());
+    rig.time += rig.period;
+  }
+  EXPECT_NEAR(std::abs(rig.hw.plant().objectPosition() - kOffset), pushed, 0.5e-3);
+  for (int f = 0; f < 2; ++f) EXPECT_NEAR(rig.hw.plant().contactForce(f), 1.0, 0.15);
+}
+
+TEST(TactileInput, ASenderClockWithinTheSkewGraspsNormally) {
+  Rig rig;
+  ASSERT_TRUE(rig.init("topic_controller"));
+  rig.stamp_of = [](double stamp) { return stamp + 0.04; };  // 40 ms ahead, skew 50 ms
+  EXPECT_LT(graspAndMeasure(rig), 3e-3);
+  for (int f = 0; f < 2; ++f) EXPECT_NEAR(rig.hw.plant().contactForce(f), 1.0, 0.15);
+}
+
+TEST(TactileInput, ASenderClockBeyondTheSkewIsStaleAndHolds) {
+  Rig rig;
+  ASSERT_TRUE(rig.init("topic_controller"));
+  rig.stamp_of = [](double stamp) { return stamp + 0.5; };  // 0.5 s ahead: every one rejected
+  rig.controller.trajectoryCommandCB(trajectoryTo(0.0, 0.0, 2.0));
+  for (int i = 0; i < 500; ++i) rig.cycle();
+  const double held[2] = {rig.command(0), rig.command(1)};
+  for (int i = 0; i < 1000; ++i) rig.cycle();
+  for (int f = 0; f < 2; ++f) {
+    EXPECT_EQ(rig.command(f), held[f]) << "a stale sensor must hold the fingers";
+    EXPECT_GT(rig.command(f), 0.03) << "it must not have closed";
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_tactile_input");
+  ros::NodeHandle nh;  // keeps the node alive for the controllers' handles
+  return RUN_ALL_TESTS();
+}
