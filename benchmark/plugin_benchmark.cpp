@@ -1,10 +1,15 @@
 // The plugin's update() against plain JTC's on the same fake gripper, in one run (Google
-// Benchmark, manual timing of update() alone). Needs a ROS master with the parameters of
-// test/ros/jtc_equivalence.test: run it through tools/run_plugin_benchmark.sh.
+// Benchmark, manual timing of update() alone, 100,000 cycles per case back to back, tail
+// percentiles). Run it on a quiet machine: the tail counts every interrupt and every other
+// process that lands in update(), and a longer update() is hit more often. Needs a
+// ROS master with the parameters of test/ros/jtc_equivalence.test: run it through
+// tools/run_plugin_benchmark.sh.
 #include <benchmark/benchmark.h>
 #include <ros/ros.h>
 
+#include <algorithm>
 #include <chrono>
+#include <vector>
 
 #include "tactile_grasp_controller/ros/fake_gripper_hw.h"
 #include "tactile_grasp_controller/ros/tactile_grasp_controller.h"
@@ -17,22 +22,31 @@ namespace {
 using tgc_ros_test::TestableJtc;
 using tgc_ros_test::TestableTactile;
 
-trajectory_msgs::JointTrajectory::Ptr closing(double end) {
+trajectory_msgs::JointTrajectory::Ptr closing(double left, double right) {
   auto msg = boost::make_shared<trajectory_msgs::JointTrajectory>();
   msg->joint_names = {"gripper_left_finger_joint", "gripper_right_finger_joint"};
   trajectory_msgs::JointTrajectoryPoint point;
-  point.positions = {end, end};
+  point.positions = {left, right};
   point.time_from_start = ros::Duration(2.0);
   msg->points = {point};
   return msg;
 }
 
-// Runs `Controller` on a fresh fake gripper; with_object puts the tape roll in, so that the
-// tactile controller reaches phase III. Times update() alone.
+// What the controller is doing while it is timed.
+enum Phase : int {
+  kFollowing = 0,     // no object: phase I throughout
+  kOneContact = 1,    // only the left finger closes onto the offset tape roll: phase II
+  kForceControl = 2,  // both fingers on the tape roll: phase III
+};
+
+// Runs `Controller` on a fresh fake gripper in `phase` and times update() alone, every cycle,
+// reporting the tail of the distribution (p50, p99, p99.9, max) as counters in microseconds.
 template <typename Controller>
-void runCycles(benchmark::State& state, const char* ns, bool with_object) {
+void runCycles(benchmark::State& state, const char* ns) {
+  const auto phase = static_cast<Phase>(state.range(0));
   tgc::core::PlantConfig config;
-  config.with_object = with_object;
+  config.with_object = phase != kFollowing;
+  config.object.offset = 0.012;  // towards the left finger
   tgc::ros_glue::FakeGripperHW hw(config, 0.044);
   Controller controller;
   ros::NodeHandle root, nh(ns);
@@ -45,9 +59,9 @@ void runCycles(benchmark::State& state, const char* ns, bool with_object) {
   const ros::Time plant_zero = time;
   const ros::Duration period(0.001);
   controller.startRequest(time);
-  controller.trajectoryCommandCB(closing(0.0));
+  controller.trajectoryCommandCB(phase == kOneContact ? closing(0.0, 0.044) : closing(0.0, 0.0));
   double last_stamp = -1.0;
-  auto cycle = [&](bool timed) {
+  auto cycle = [&]() {
     hw.read();
     if constexpr (std::is_same_v<Controller, TestableTactile>) {
       const auto& sample = hw.plant().sample(0);
@@ -65,34 +79,45 @@ void runCycles(benchmark::State& state, const char* ns, bool with_object) {
     const auto stop = std::chrono::steady_clock::now();
     hw.write(period.toSec());
     time += period;
-    return timed ? std::chrono::duration<double>(stop - start).count() : 0.0;
+    return std::chrono::duration<double>(stop - start).count();
   };
-  for (int i = 0; i < 5000; ++i) cycle(false);  // into steady holding
-  for (auto _ : state) state.SetIterationTime(cycle(true));
+  for (int i = 0; i < 5000; ++i) cycle();  // into the steady phase
+  std::vector<double> samples;
+  samples.reserve(static_cast<std::size_t>(state.max_iterations));
+  for (auto _ : state) {
+    const double seconds = cycle();
+    state.SetIterationTime(seconds);
+    samples.push_back(seconds * 1e6);
+  }
+  std::sort(samples.begin(), samples.end());
+  auto at = [&](double q) {
+    return samples[std::min(samples.size() - 1, static_cast<std::size_t>(q * samples.size()))];
+  };
+  state.counters["p50_us"] = at(0.5);
+  state.counters["p99_us"] = at(0.99);
+  state.counters["p999_us"] = at(0.999);
+  state.counters["max_us"] = samples.back();
 }
 
-void BM_JtcUpdate(benchmark::State& state) {
-  runCycles<TestableJtc>(state, "plain_jtc", state.range(0));
-}
+void BM_JtcUpdate(benchmark::State& state) { runCycles<TestableJtc>(state, "plain_jtc"); }
 void BM_PluginUpdate(benchmark::State& state) {
-  runCycles<TestableTactile>(state, "tactile_controller", state.range(0));
+  runCycles<TestableTactile>(state, "tactile_controller");
 }
-// Arg 0: no object (phase I throughout); arg 1: the tape roll (the plugin holds it in phase III).
+// Arg: 0 phase I (no object), 1 phase II (one finger on the object), 2 phase III (both).
+// 100,000 timed cycles each, plain JTC first, in the same run.
 BENCHMARK(BM_JtcUpdate)
-    ->Arg(0)
-    ->Arg(1)
+    ->Arg(kFollowing)
+    ->Arg(kOneContact)
+    ->Arg(kForceControl)
     ->UseManualTime()
-    ->Iterations(20000)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true)
+    ->Iterations(100000)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PluginUpdate)
-    ->Arg(0)
-    ->Arg(1)
+    ->Arg(kFollowing)
+    ->Arg(kOneContact)
+    ->Arg(kForceControl)
     ->UseManualTime()
-    ->Iterations(20000)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true)
+    ->Iterations(100000)
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

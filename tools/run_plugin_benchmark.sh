@@ -17,4 +17,5 @@ for ns in tactile_controller plain_jtc; do
   rosparam set "$ns/constraints" "{goal_time: 0.5, stopped_velocity_tolerance: 0.0}"
 done
 rosparam load config/tiago_gripper.yaml tactile_controller/grasp
+[ -n "${TGC_BENCH_PARAMS:-}" ] && eval "$TGC_BENCH_PARAMS"
 "$binary" "$@"

@@ -37,11 +37,20 @@ bool AsyncForceClosure::processPending() {
   return true;
 }
 
-void AsyncForceClosure::startWorker(int period_us) {
+void AsyncForceClosure::startWorker(int period_us, int idle_period_us) {
   if (running_.exchange(true)) return;
-  worker_ = std::thread([this, period_us] {
+  worker_ = std::thread([this, period_us, idle_period_us] {
+    // Polls fast while contacts come and go, and slowly once nothing was asked for a while:
+    // an idle controller's worker wakes idle_period_us apart instead of period_us, which keeps
+    // it off the control loop's core (measured in benchmark/plugin_benchmark.cpp).
+    int idle_polls = 0;
     while (running_.load(std::memory_order_acquire)) {
-      if (!processPending()) std::this_thread::sleep_for(std::chrono::microseconds(period_us));
+      if (processPending()) {
+        idle_polls = 0;
+        continue;
+      }
+      const bool idle = ++idle_polls * period_us > kFastPollingUs;
+      std::this_thread::sleep_for(std::chrono::microseconds(idle ? idle_period_us : period_us));
     }
   });
 }

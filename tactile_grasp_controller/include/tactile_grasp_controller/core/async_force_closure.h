@@ -33,8 +33,11 @@ class AsyncForceClosure {
   // thread calls this in a loop; tests call it directly for a deterministic schedule.
   bool processPending();
 
-  // Non-real-time. A worker thread that polls for requests every `period_us` microseconds.
-  void startWorker(int period_us = 200);
+  // Non-real-time. A worker thread that polls for requests every `period_us` microseconds for
+  // kFastPollingUs after the last request, then every `idle_period_us`: an answer takes at most
+  // idle_period_us plus the solve after a quiet spell (the sensors' own period is 5-10 ms).
+  static constexpr int kFastPollingUs = 200000;
+  void startWorker(int period_us = 200, int idle_period_us = 2000);
   void stopWorker();
 
  private:
