@@ -137,6 +137,8 @@ if(TGC_HAVE_ROS_CONTROL)
       DEPENDENCIES tactile_grasp_controller_plugin fake_gripper_node)
     add_rostest(test/ros/fake_gripper_hardware_tactile.test
       DEPENDENCIES tactile_grasp_controller_plugin fake_gripper_node)
+    add_rostest(test/ros/fake_gripper_settle_timeout.test
+      DEPENDENCIES tactile_grasp_controller_plugin fake_gripper_node)
     add_rostest_gtest(test_jtc_equivalence test/ros/jtc_equivalence.test
       test/ros/test_jtc_equivalence.cpp)
     target_include_directories(test_jtc_equivalence PRIVATE test/ros)

@@ -193,6 +193,30 @@ class GraspActions(unittest.TestCase):
         # The release itself preempts the holding goal.
         self.assert_release_never_squeezes()
 
+    def test_finish_that_never_settles_is_aborted_naming_the_sensor(self):
+        # k misjudged x100: the force creeps up far too slowly to settle within settle_timeout
+        # (2 s in fake_gripper_settle_timeout.test); the goal is aborted and the fingers hold.
+        if rospy.get_param(CONTROLLER + "/grasp/settle_timeout", 15.0) > 5.0:
+            self.skipTest("needs a short settle_timeout: fake_gripper_settle_timeout.test")
+        self.assertTrue(self.set_stiffness(100000.0).success)
+        try:
+            self.assertTrue(self.grasp(timeout=30))
+            self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
+            result = self.client.get_result()
+            self.assertEqual(result.error_code, FollowJointTrajectoryResult.GOAL_TOLERANCE_VIOLATED)
+            self.assertIn("did not settle within settle_timeout", result.error_string)
+            self.assertRegex(result.error_string, "tactile sensor '(left|right)'")
+            before = self.recorder.latest(self.recorder.jtc).desired.positions
+            wait_for(
+                lambda: len(self.recorder.since(self.recorder.jtc, time.monotonic() - 0.5)) >= 20,
+                3,
+                "half a second of controller state",
+            )
+            after = self.recorder.latest(self.recorder.jtc).desired.positions
+            self.assertEqual(list(after), list(before))
+        finally:
+            self.assertTrue(self.set_stiffness(1000.0).success)
+
     def test_01_loaded_and_running_beside_a_stopped_stock_jtc(self):
         self.assertEqual(self.controller_state("gripper_controller"), "running")
         self.assertIn(self.controller_state("gripper_jtc"), ("initialized", "stopped"))
@@ -205,7 +229,19 @@ class GraspActions(unittest.TestCase):
 
     def test_closer_finger_stops_at_first_touch_and_the_grasp_succeeds(self):
         start = time.monotonic()
-        self.assertTrue(self.grasp())
+        feedback = []
+        self.client.send_goal(trajectory_goal([0.0, 0.0], 2.0), feedback_cb=feedback.append)
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(20)))
+        # JTC's action feedback flows during the grasp, with the commanded (tactile) desired
+        # and the error of it.
+        self.assertGreater(len(feedback), 50)
+        for fb in feedback:
+            for f in range(2):
+                self.assertAlmostEqual(
+                    fb.error.positions[f], fb.desired.positions[f] - fb.actual.positions[f], 9
+                )
+        held = feedback[-1].desired.positions
+        self.assertGreater(held[0], 0.02, "the last feedback shows the fingers held on the roll")
         self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED)
         result = self.client.get_result()
         self.assertEqual(result.error_code, FollowJointTrajectoryResult.SUCCESSFUL)
