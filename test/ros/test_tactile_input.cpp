@@ -84,6 +84,28 @@ TEST(TactileInput, ASenderClockBeyondTheSkewIsStaleAndHolds) {
   }
 }
 
+TEST(TactileInput, ANanJointPositionAtGraspStartHoldsEveryJointAtItsCommand) {
+  for (const char* ns : {"topic_controller", "hardware_controller"}) {
+    Rig rig;
+    ASSERT_TRUE(rig.init(ns));
+    for (int i = 0; i < 50; ++i) rig.cycle();
+    const double held[2] = {rig.command(0), rig.command(1)};
+    rig.controller.trajectoryCommandCB(trajectoryTo(0.0, 0.0, 2.0));
+    for (int i = 0; i < 500; ++i) {
+      rig.hw.read();
+      if (rig.topic) rig.forwardSamples();
+      rig.hw.corruptPosition(0, std::numeric_limits<double>::quiet_NaN());
+      rig.controller.update(rig.time, rig.period);
+      rig.hw.write(rig.period.toSec());
+      rig.time += rig.period;
+      for (int f = 0; f < 2; ++f) {
+        ASSERT_TRUE(std::isfinite(rig.command(f))) << ns << " cycle " << i;
+        ASSERT_EQ(rig.command(f), held[f]) << ns << " cycle " << i;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {

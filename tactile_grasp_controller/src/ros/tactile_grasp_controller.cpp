@@ -151,8 +151,11 @@ void TactileGraspController::beginCommand(double now, const Trajectory& curr_tra
   ever_contact_ = false;
   goal_detached_ = false;
   if (!grasp_running_) return;
+  // A joint whose position is not a number starts from its command: the core then sees the
+  // invalid joint state in update() and holds every joint, never a NaN command.
   for (std::size_t j = 0; j < this->joint_names_.size(); ++j) {
-    q_(j) = this->current_state_.position[j];
+    const double q = this->current_state_.position[j];
+    q_(j) = std::isfinite(q) ? q : sent_(j);
   }
   core_->start(now, q_);
   trajectory_end_ = curr_traj.empty() || curr_traj[0].empty() ? 0.0 : curr_traj[0].back().endTime();

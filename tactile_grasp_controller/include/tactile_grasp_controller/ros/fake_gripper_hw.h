@@ -40,6 +40,8 @@ class FakeGripperHW : public hardware_interface::RobotHW {
   void setFault(int sensor, SensorFault fault, double bias = 0.0);
   // Replaces the stamp the controller sees until the next read() (a driver's bad stamp).
   void corruptStamp(int sensor, double stamp) { tactile_stamp_[sensor] = stamp; }
+  // Replaces a joint's position the controller reads until the next read() (an encoder fault).
+  void corruptPosition(int joint, double position) { position_[joint] = position; }
 
   // The load cell as the controller sees it (faults applied): N, and ROS time of acquisition.
   double tactileForce(int sensor) const { return tactile_force_[sensor]; }
