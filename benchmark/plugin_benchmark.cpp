@@ -7,6 +7,10 @@
 #include <benchmark/benchmark.h>
 #include <ros/ros.h>
 
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
 #include <algorithm>
 #include <chrono>
 #include <vector>
@@ -31,6 +35,26 @@ trajectory_msgs::JointTrajectory::Ptr closing(double left, double right) {
   msg->points = {point};
   return msg;
 }
+
+// SCHED_FIFO (priority 80) and locked memory for the calling thread while it lives; without
+// the permission (not root, no rtprio limit) it changes nothing and says so in `active`.
+struct RealTimeSection {
+  int policy = SCHED_OTHER;
+  sched_param previous{};
+  bool active = false;
+  RealTimeSection() {
+    pthread_getschedparam(pthread_self(), &policy, &previous);
+    sched_param fifo{};
+    fifo.sched_priority = 80;
+    active = pthread_setschedparam(pthread_self(), SCHED_FIFO, &fifo) == 0;
+    if (active) mlockall(MCL_CURRENT | MCL_FUTURE);
+  }
+  ~RealTimeSection() {
+    if (!active) return;
+    munlockall();
+    pthread_setschedparam(pthread_self(), policy, &previous);
+  }
+};
 
 // What the controller is doing while it is timed.
 enum Phase : int {
@@ -81,6 +105,10 @@ void runCycles(benchmark::State& state, const char* ns) {
     time += period;
     return std::chrono::duration<double>(stop - start).count();
   };
+  // Timed as a real-time control loop runs on a robot: this thread (not the controller's
+  // helper threads, started in init) at SCHED_FIFO with its memory locked, where permitted.
+  const RealTimeSection real_time;
+  state.counters["sched_fifo"] = real_time.active;
   for (int i = 0; i < 5000; ++i) cycle();  // into the steady phase
   std::vector<double> samples;
   samples.reserve(static_cast<std::size_t>(state.max_iterations));
