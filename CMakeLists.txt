@@ -145,8 +145,8 @@ if(TGC_HAVE_ROS_CONTROL)
     target_link_libraries(test_jtc_equivalence tactile_grasp_controller_plugin
                           tactile_grasp_fake_hw)
     add_rostest_gtest(test_jtc_compatibility test/ros/jtc_compatibility.test
-      test/ros/test_jtc_compatibility.cpp)
-    target_include_directories(test_jtc_compatibility PRIVATE test/ros)
+      test/ros/test_jtc_compatibility.cpp test/core/allocation_counter.cpp)
+    target_include_directories(test_jtc_compatibility PRIVATE test/ros test/core)
     target_link_libraries(test_jtc_compatibility tactile_grasp_controller_plugin
                           tactile_grasp_fake_hw)
     add_rostest_gtest(test_tactile_input test/ros/tactile_input.test

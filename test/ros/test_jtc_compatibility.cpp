@@ -18,6 +18,7 @@
 #include <memory>
 #include <thread>
 
+#include "allocation_counter.h"
 #include "tactile_grasp_controller/ros/fake_gripper_hw.h"
 #include "testable_controllers.h"
 
@@ -88,7 +89,7 @@ bool terminal(const State& state) { return state.isDone(); }
 // One side: a fake gripper, its controller and an action client on the controller's server.
 template <typename Controller>
 struct Side {
-  FakeGripperHW hw{emptyGripper(), 0.044, 1000.0};
+  FakeGripperHW hw;
   Controller controller;
   std::string ns;
   std::unique_ptr<Client> client;
@@ -97,7 +98,8 @@ struct Side {
   hardware_interface::PositionJointInterface* joints =
       hw.get<hardware_interface::PositionJointInterface>();
 
-  explicit Side(std::string name) : ns(std::move(name)) {}
+  explicit Side(std::string name, const tgc::core::PlantConfig& plant = emptyGripper())
+      : hw(plant, 0.044, 1000.0), ns(std::move(name)) {}
   bool init(const ros::Time& time) {
     ros::NodeHandle root, nh(ns);
     controller_interface::ControllerBase::ClaimedResources claimed;
@@ -384,6 +386,50 @@ TEST_F(JtcCompatibility, QueryStateAndTheStateTopicAgree) {
   }
   EXPECT_GT(compared, 40);
   expectSameCommands();
+}
+
+// Beyond JTC: a grasp goal that touches, is taken over by the tactile outcome (its goal
+// detached from JTC's tolerance checks), reaches its force and succeeds, without one heap
+// allocation in the control thread's update() calls.
+TEST(TactileGoal, AGraspGoalEndsByTheTactileOutcomeWithoutAllocating) {
+  tgc::core::PlantConfig plant;
+  plant.with_object = true;
+  plant.object.offset = 0.012;
+  Side<TestableTactile> side("tactile_controller", plant);
+  ros::Time time(1000.0);
+  const ros::Duration period(0.001);
+  ASSERT_TRUE(side.init(time));
+  Goal goal = goalTo({0.0, 0.0}, 2.0);
+  // Tolerances that the held fingers violate: only the tactile outcome may end this goal.
+  toleranceOf(goal, 0.002, 0.001, 0.1);
+  side.client->sendGoal(goal);
+  ASSERT_TRUE(spinUntil([&] { return side.client->getState() == State::ACTIVE; }));
+  double last_stamp[2] = {-1.0, -1.0};
+  long allocations = 0;
+  for (int i = 0; i < 8000 && !side.client->getState().isDone(); ++i) {
+    side.hw.read();
+    if (side.hw.tactileStamp(0) > last_stamp[0] || side.hw.tactileStamp(1) > last_stamp[1]) {
+      auto msg = boost::make_shared<tgc::TactileForces>();
+      msg->header.stamp = ros::Time(std::max(side.hw.tactileStamp(0), side.hw.tactileStamp(1)));
+      msg->names = {"left", "right"};
+      msg->forces = {side.hw.tactileForce(0), side.hw.tactileForce(1)};
+      last_stamp[0] = side.hw.tactileStamp(0);
+      last_stamp[1] = side.hw.tactileStamp(1);
+      side.controller.tactileCallback(msg);
+    }
+    tgc_test::startCountingAllocations();
+    side.controller.update(time, period);
+    allocations += tgc_test::stopCountingAllocations();
+    side.controller.solvePendingClosure();
+    side.hw.write(period.toSec());
+    time += period;
+    if (i % 10 == 0) ros::spinOnce();
+  }
+  ASSERT_TRUE(spinUntil([&] { return side.client->getState().isDone(); }));
+  EXPECT_EQ(side.client->getState(), State::SUCCEEDED) << side.client->getResult()->error_string;
+  EXPECT_EQ(side.client->getResult()->error_string, "every sensor settled on its goal force");
+  EXPECT_EQ(allocations, 0);
+  for (int f = 0; f < 2; ++f) EXPECT_NEAR(side.hw.plant().contactForce(f), 1.0, 0.15);
 }
 
 }  // namespace

@@ -109,7 +109,19 @@ bool TactileGraspController::updateTrajectoryCommand(const JointTrajectoryConstP
   // JTC installed it: keep it (and the one before) alive here, and hand the loop what it is.
   previous_ = installed_;
   this->curr_trajectory_box_.get(installed_);
-  if (gh) gh->preallocated_result_->error_string.reserve(256);
+  if (gh) {
+    // Sized here, so that neither the loop's result nor JTC's first feedback of this goal
+    // allocates in the real-time thread (JTC's own would, 7 times).
+    gh->preallocated_result_->error_string.reserve(256);
+    auto& feedback = *gh->preallocated_feedback_;
+    const std::size_t nj = this->joint_names_.size();
+    // Exactly the fields JTC fills, so the feedback reads as JTC's.
+    for (auto* point : {&feedback.desired, &feedback.actual, &feedback.error}) {
+      point->positions.resize(nj);
+      point->velocities.resize(nj);
+    }
+    feedback.desired.accelerations.resize(nj);
+  }
   prepareDetachedCopy(grasp ? gh : RealtimeGoalHandlePtr());
   command_is_grasp_.store(grasp, std::memory_order_release);
   detached_generation_ = command_generation_.fetch_add(1, std::memory_order_acq_rel) + 1;
