@@ -1,0 +1,2 @@
+<?xml version="1.0" encoding="utf-8"?><testsuites name="pytest tests"><testsuite name="pytest" errors="1" failures="0" skipped="0" tests="2" time="0.094" timestamp="2026-12-14T18:30:56.053930+00:00" hostname="vm"><testcase classname="test.python.test_a" name="test_ok" time="0.000" /><testcase classname="" name="test_c" time="0.000"><error message="collection failure">ImportError while importing test module '/tmp/test_c.py'.
+E   ModuleNotFoundError: No module named 'nope'</error></testcase></testsuite></testsuites>
