@@ -41,6 +41,23 @@ else()
   file(WRITE ${CMAKE_BINARY_DIR}/ros_control_status.txt "missing: ${_missing}\n")
 endif()
 
+# ---- Python packages for catkin (setup.py): relays in devel, `setup.py install` in install ----
+# Before generate_messages() and the dynamic_reconfigure options, as catkin requires, so that the
+# generated msg/srv/cfg modules join the package tactile_grasp_controller.
+catkin_python_setup()
+
+# ---- The project's venv in the devel space (tools/setup.sh sets TGC_PYTHON_VENV) ------------
+# Every catkin test runs through build/catkin_generated/env_cached.sh, a replay of the devel
+# environment taken at configure time, and catkin's relays of Python nodes run
+# PYTHON_EXECUTABLE (/usr/bin/python3) whatever PATH says. This hook, replayed with it, puts the
+# venv's bin first on PATH and its site-packages on PYTHONPATH, so rostest's nodes see the venv
+# (LabJackPython, numpy, rosbags) whatever environment `make test` was started from.
+set(TGC_PYTHON_VENV "" CACHE PATH "venv the devel space's processes see (tools/setup.sh sets it)")
+if(TGC_PYTHON_VENV)
+  catkin_add_env_hooks(50.tactile_grasp_venv SHELLS sh DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tools
+                       SKIP_INSTALL)
+endif()
+
 # dynamic_reconfigure of the plugin's tunables (generated only where the plugin is built).
 if(TGC_HAVE_ROS_CONTROL)
   find_package(catkin REQUIRED COMPONENTS message_generation std_msgs dynamic_reconfigure)
@@ -175,4 +192,34 @@ if(CATKIN_ENABLE_TESTING)
   # The LabJack publisher needs rospy and Debian's ROS packages only, not ros_control.
   find_package(rostest REQUIRED)
   add_rostest(test/ros/labjack_publisher.test)
+endif()
+
+# ---- Install (catkin_make_isolated --install, catkin build with an install space) -----------
+# The Python packages are installed by catkin_python_setup() above, msg/srv/cfg by their
+# generators, package.xml by catkin_package().
+install(TARGETS tactile_grasp_core
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(DIRECTORY tactile_grasp_controller/include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+# The bindings, beside the installed Python package; they find the core library two levels up
+# (lib/python3/dist-packages/tactile_grasp_controller -> lib).
+set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../../..")
+install(TARGETS _core LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
+install(DIRECTORY config launch urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+catkin_install_python(PROGRAMS tactile_labjack_driver/nodes/labjack_publisher.py
+  tactile_grasp_controller/nodes/swap_controller.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+if(TGC_HAVE_ROS_CONTROL)
+  install(TARGETS tactile_grasp_controller_plugin
+    LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+  install(TARGETS fake_gripper_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  install(FILES tactile_grasp_controller_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+endif()
+# The rostests whose test nodes are Python scripts, so that `rostest tactile_grasp_controller
+# fake_gripper.test` runs from an install space; the gtest-node ones (jtc_equivalence,
+# hardware_tactile) run from the build only.
+if(CATKIN_ENABLE_TESTING)
+  install(DIRECTORY test/ros/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/test/ros
+    USE_SOURCE_PERMISSIONS FILES_MATCHING PATTERN "*.test" PATTERN "*.py" PATTERN "*.yaml"
+    PATTERN "jtc_equivalence.test" EXCLUDE PATTERN "hardware_tactile.test" EXCLUDE)
 endif()

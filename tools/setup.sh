@@ -43,15 +43,16 @@ if [ ! -f "$stamp" ] || ! sha256sum --quiet -c "$stamp" 2>/dev/null; then
   .venv/bin/pip install -q --disable-pip-version-check -r requirements.txt -r requirements-dev.txt
   # The project's own package, editable: the tactile-grasp command and the bindings built below.
   .venv/bin/pip install -q --disable-pip-version-check --no-deps -e .
-  sha256sum requirements.txt requirements-dev.txt pyproject.toml >"$stamp"
+  sha256sum requirements.txt requirements-dev.txt pyproject.toml setup.py >"$stamp"
 fi
 
 echo "setup: building (build/)"
 # catkin snapshots the devel environment at configure time and keeps only folders that exist
 # then: create them first, so that rostest nodes find the generated messages and libraries.
 mkdir -p build/devel/lib/python3/dist-packages build/devel/lib/pkgconfig
+# TGC_PYTHON_VENV: the devel space (and so every rostest node) sees the venv, see CMakeLists.txt.
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 \
-  -DCATKIN_ENABLE_TESTING=ON >build/cmake.log 2>&1 || {
+  -DCATKIN_ENABLE_TESTING=ON -DTGC_PYTHON_VENV="$PWD/.venv" >build/cmake.log 2>&1 || {
   cat build/cmake.log
   echo "setup: cmake failed (log: build/cmake.log)" >&2
   exit 1

@@ -7,11 +7,18 @@ from pathlib import Path
 
 
 def project_root() -> Path:
-    """The repository root (override with TACTILE_GRASP_ROOT)."""
+    """The repository root, or the package's share folder when installed by catkin
+    (PREFIX/lib/python3/dist-packages/tactile_grasp_controller beside
+    PREFIX/share/tactile_grasp_controller); override with TACTILE_GRASP_ROOT."""
     override = os.environ.get("TACTILE_GRASP_ROOT")
     if override:
         return Path(override)
-    return Path(__file__).resolve().parents[3]
+    here = Path(__file__).resolve()
+    checkout = here.parents[3]
+    installed = here.parents[4] / "share" / "tactile_grasp_controller"
+    if not (checkout / "package.xml").is_file() and (installed / "package.xml").is_file():
+        return installed
+    return checkout
 
 
 def gripper_config() -> Path:
