@@ -71,6 +71,7 @@
   <test_depend>rosunit</test_depend>
   <test_depend>roslaunch</test_depend>
   <test_depend>rosgraph</test_depend>
+  <test_depend>roslib</test_depend>
   <test_depend>python3-rospkg</test_depend>
   <test_depend>actionlib_msgs</test_depend>
   <test_depend>sensor_msgs</test_depend>

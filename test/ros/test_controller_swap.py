@@ -8,6 +8,7 @@ import subprocess
 import unittest
 
 import actionlib
+import roslib.packages
 import rospkg
 import rospy
 import rostest
@@ -31,7 +32,9 @@ def load_yaml(relative):
 
 
 def swap_controller():
-    script = package_path("tactile_grasp_controller", "nodes", "swap_controller.py")
+    # The node as roslaunch finds it: catkin's relay in a devel space, the installed script in an
+    # install space, the source file otherwise.
+    script = roslib.packages.find_node("tactile_grasp_controller", "swap_controller.py")[0]
     return subprocess.run(
         [script, "gripper_controller", "--timeout", "10"],
         capture_output=True,
