@@ -216,10 +216,12 @@ if(TGC_HAVE_ROS_CONTROL)
   install(FILES tactile_grasp_controller_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 endif()
 # The rostests whose test nodes are Python scripts, so that `rostest tactile_grasp_controller
-# fake_gripper.test` runs from an install space; the gtest-node ones (jtc_equivalence,
-# hardware_tactile) run from the build only.
+# fake_gripper.test` runs from an install space; those with gtest nodes run from the build only.
 if(CATKIN_ENABLE_TESTING)
-  install(DIRECTORY test/ros/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/test/ros
-    USE_SOURCE_PERMISSIONS FILES_MATCHING PATTERN "*.test" PATTERN "*.py" PATTERN "*.yaml"
-    PATTERN "jtc_equivalence.test" EXCLUDE PATTERN "hardware_tactile.test" EXCLUDE)
+  set(_tgc_test_share ${CATKIN_PACKAGE_SHARE_DESTINATION}/test/ros)
+  install(FILES test/ros/fake_gripper.test test/ros/fake_gripper_hardware_tactile.test
+    test/ros/controller_swap.test test/ros/labjack_publisher.test test/ros/labjack_calibration.yaml
+    test/ros/ros_test_support.py DESTINATION ${_tgc_test_share})
+  install(PROGRAMS test/ros/test_grasp_actions.py test/ros/test_controller_swap.py
+    test/ros/test_labjack_publisher.py DESTINATION ${_tgc_test_share})
 endif()
