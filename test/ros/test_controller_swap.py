@@ -11,6 +11,7 @@ import subprocess
 import unittest
 
 import actionlib
+import roslib.packages
 import rospkg
 import rospy
 import rostest
@@ -33,7 +34,9 @@ def load_yaml(relative):
         return yaml.safe_load(stream)
 
 
-SCRIPT = package_path("tactile_grasp_controller", "nodes", "swap_controller.py")
+# The node as roslaunch finds it: catkin's relay in a devel space, the installed script in an
+# install space, the source file otherwise.
+SCRIPT = roslib.packages.find_node("tactile_grasp_controller", "swap_controller.py")[0]
 PROBE = "gripper_controller_swap_probe"
 
 
