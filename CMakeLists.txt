@@ -244,6 +244,7 @@ endif()
 if(CATKIN_ENABLE_TESTING)
   set(_tgc_test_share ${CATKIN_PACKAGE_SHARE_DESTINATION}/test/ros)
   install(FILES test/ros/fake_gripper.test test/ros/fake_gripper_hardware_tactile.test
+    test/ros/fake_gripper_settle_timeout.test
     test/ros/controller_swap.test test/ros/labjack_publisher.test test/ros/labjack_calibration.yaml
     test/ros/ros_test_support.py DESTINATION ${_tgc_test_share})
   install(PROGRAMS test/ros/test_grasp_actions.py test/ros/test_controller_swap.py

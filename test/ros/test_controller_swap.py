@@ -61,6 +61,9 @@ def load_tactile_parameters(sensor_frame=None, sensors=None):
         grasp["sensors"][0]["frame"] = sensor_frame
     if sensors:
         grasp.update(load_yaml(sensors))
+    # Two cores shared by the fake robot, rostest and this node delay samples now and then by
+    # more than the 0.1 s a real robot allows (as in fake_gripper.test).
+    grasp["sensor_timeout"] = 0.3
     rospy.set_param("/gripper_controller/grasp", grasp)
 
 
