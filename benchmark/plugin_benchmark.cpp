@@ -7,9 +7,15 @@
 #include <benchmark/benchmark.h>
 #include <ros/ros.h>
 
+#include <dirent.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <thread>
 
 #include <algorithm>
 #include <chrono>
@@ -38,11 +44,31 @@ trajectory_msgs::JointTrajectory::Ptr closing(double left, double right) {
 
 // SCHED_FIFO (priority 80) and locked memory for the calling thread while it lives; without
 // the permission (not root, no rtprio limit) it changes nothing and says so in `active`.
+// The timed thread also gets the last core to itself: every other thread of the process (the
+// controllers' publishers and force-closure worker, ROS's) is moved to the other cores, as a
+// real-time deployment isolates its control core.
 struct RealTimeSection {
   int policy = SCHED_OTHER;
   sched_param previous{};
   bool active = false;
   RealTimeSection() {
+    const int cores = static_cast<int>(std::thread::hardware_concurrency());
+    if (cores > 1) {
+      cpu_set_t control, others;
+      CPU_ZERO(&control);
+      CPU_ZERO(&others);
+      CPU_SET(cores - 1, &control);
+      for (int c = 0; c < cores - 1; ++c) CPU_SET(c, &others);
+      const pid_t self = static_cast<pid_t>(syscall(SYS_gettid));
+      if (DIR* tasks = opendir("/proc/self/task")) {
+        while (const dirent* entry = readdir(tasks)) {
+          const pid_t tid = static_cast<pid_t>(std::atoi(entry->d_name));
+          if (tid > 0 && tid != self) sched_setaffinity(tid, sizeof(others), &others);
+        }
+        closedir(tasks);
+      }
+      sched_setaffinity(0, sizeof(control), &control);
+    }
     pthread_getschedparam(pthread_self(), &policy, &previous);
     sched_param fifo{};
     fifo.sched_priority = 80;
@@ -55,6 +81,18 @@ struct RealTimeSection {
     pthread_setschedparam(pthread_self(), policy, &previous);
   }
 };
+
+// p50, p99, p99.9 and max of the cycle times (us), as the benchmark's counters.
+void reportTail(benchmark::State& state, std::vector<double>& samples) {
+  std::sort(samples.begin(), samples.end());
+  auto at = [&](double q) {
+    return samples[std::min(samples.size() - 1, static_cast<std::size_t>(q * samples.size()))];
+  };
+  state.counters["p50_us"] = at(0.5);
+  state.counters["p99_us"] = at(0.99);
+  state.counters["p999_us"] = at(0.999);
+  state.counters["max_us"] = samples.back();
+}
 
 // What the controller is doing while it is timed.
 enum Phase : int {
@@ -117,28 +155,51 @@ void runCycles(benchmark::State& state, const char* ns) {
     state.SetIterationTime(seconds);
     samples.push_back(seconds * 1e6);
   }
-  std::sort(samples.begin(), samples.end());
-  auto at = [&](double q) {
-    return samples[std::min(samples.size() - 1, static_cast<std::size_t>(q * samples.size()))];
-  };
-  state.counters["p50_us"] = at(0.5);
-  state.counters["p99_us"] = at(0.99);
-  state.counters["p999_us"] = at(0.999);
-  state.counters["max_us"] = samples.back();
+  reportTail(state, samples);
 }
 
 void BM_JtcUpdate(benchmark::State& state) { runCycles<TestableJtc>(state, "plain_jtc"); }
+
+// The control: a busy wait of a fixed length (ns), timed and reported the same way. Its tail is
+// what this machine adds to any cycle of that length, whatever the code.
+void BM_BusyWait(benchmark::State& state) {
+  const RealTimeSection real_time;
+  const auto length = std::chrono::nanoseconds(state.range(0));
+  std::vector<double> samples;
+  samples.reserve(static_cast<std::size_t>(state.max_iterations));
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    while (std::chrono::steady_clock::now() - start < length) {
+    }
+    const auto stop = std::chrono::steady_clock::now();
+    const double seconds = std::chrono::duration<double>(stop - start).count();
+    state.SetIterationTime(seconds);
+    samples.push_back(seconds * 1e6);
+  }
+  reportTail(state, samples);
+}
 void BM_PluginUpdate(benchmark::State& state) {
   runCycles<TestableTactile>(state, "tactile_controller");
 }
 // Arg: 0 phase I (no object), 1 phase II (one finger on the object), 2 phase III (both).
-// 100,000 timed cycles each, plain JTC first, in the same run.
+// 100,000 timed cycles each, 5 repetitions (the medians are reported), plain JTC first, in the
+// same run.
+BENCHMARK(BM_BusyWait)
+    ->Arg(200)
+    ->Arg(500)
+    ->UseManualTime()
+    ->Iterations(100000)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_JtcUpdate)
     ->Arg(kFollowing)
     ->Arg(kOneContact)
     ->Arg(kForceControl)
     ->UseManualTime()
     ->Iterations(100000)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PluginUpdate)
     ->Arg(kFollowing)
@@ -146,6 +207,8 @@ BENCHMARK(BM_PluginUpdate)
     ->Arg(kForceControl)
     ->UseManualTime()
     ->Iterations(100000)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true)
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

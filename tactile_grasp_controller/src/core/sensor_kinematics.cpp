@@ -89,10 +89,9 @@ SensorKinematics::SensorKinematics(const std::string& urdf_xml, const std::strin
       throw KinematicsError("sensor '" + sensor.name + "': the chain from '" + base_link + "' to " +
                             role + " '" + link + "' has no controlled joint");
     }
-    c.fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(c.chain);
-    c.jac_solver = std::make_unique<KDL::ChainJntToJacSolver>(c.chain);
+    c.unit_twists.resize(c.chain.getNrOfJoints());
+    c.tips.resize(c.chain.getNrOfJoints());
     c.q.resize(c.chain.getNrOfJoints());
-    c.jac.resize(c.chain.getNrOfJoints());
     c.normal_axis = sensor.normal_axis.normalized();
   }
   jacobian_ = Eigen::MatrixXd::Zero(3 * sensors.size(), joints.size());
@@ -100,22 +99,34 @@ SensorKinematics::SensorKinematics(const std::string& urdf_xml, const std::strin
 }
 
 void SensorKinematics::update(const Eigen::VectorXd& q) {
+  // One pass over each chain gives both the sensor frame and the Jacobian, with KDL's own
+  // segment poses and twists (as ChainJntToJacSolver, without computing the chain twice).
   for (std::size_t s = 0; s < chains_.size(); ++s) {
     auto& c = chains_[s];
     for (std::size_t k = 0; k < c.joint_index.size(); ++k) c.q(k) = q(c.joint_index[k]);
-    KDL::Frame pose;
-    c.fk->JntToCart(c.q, pose);
-    c.jac_solver->JntToJac(c.q, c.jac);
-    for (int r = 0; r < 3; ++r) {
-      c.position(r) = pose.p(r);
+    KDL::Frame pose = KDL::Frame::Identity();
+    unsigned int k = 0;
+    for (unsigned int i = 0; i < c.chain.getNrOfSegments(); ++i) {
+      const KDL::Segment& segment = c.chain.getSegment(i);
+      if (segment.getJoint().getType() == KDL::Joint::Fixed) {
+        pose = pose * segment.pose(0.0);
+        continue;
+      }
+      c.unit_twists[k] = pose.M * segment.twist(c.q(k), 1.0);
+      pose = pose * segment.pose(c.q(k));
+      c.tips[k] = pose.p;
+      ++k;
     }
+    for (int r = 0; r < 3; ++r) c.position(r) = pose.p(r);
     const KDL::Vector n =
         pose.M * KDL::Vector(c.normal_axis.x(), c.normal_axis.y(), c.normal_axis.z());
     c.normal = Eigen::Vector3d(n.x(), n.y(), n.z());
     auto rows = jacobian_.middleRows<3>(3 * static_cast<Eigen::Index>(s));
     rows.setZero();
-    for (std::size_t k = 0; k < c.joint_index.size(); ++k) {
-      rows.col(c.joint_index[k]) = c.jac.data.block<3, 1>(0, static_cast<Eigen::Index>(k));
+    for (std::size_t m = 0; m < c.joint_index.size(); ++m) {
+      // The linear velocity of the sensor point: the twist moved from its tip to the sensor.
+      const KDL::Twist column = c.unit_twists[m].RefPoint(pose.p - c.tips[m]);
+      rows.col(c.joint_index[m]) = Eigen::Vector3d(column.vel.x(), column.vel.y(), column.vel.z());
     }
   }
 }

@@ -63,10 +63,11 @@ class SensorKinematics {
  private:
   struct SensorChain {
     KDL::Chain chain;
-    std::unique_ptr<KDL::ChainFkSolverPos_recursive> fk;
-    std::unique_ptr<KDL::ChainJntToJacSolver> jac_solver;
     KDL::JntArray q;
-    KDL::Jacobian jac;
+    // Per movable joint, filled by update(): its twist for a unit joint velocity (world frame,
+    // reference point at its segment's tip) and that tip.
+    std::vector<KDL::Twist> unit_twists;
+    std::vector<KDL::Vector> tips;
     std::vector<int> joint_index;  // for each movable chain joint, its controller index
     Eigen::Vector3d normal_axis;
     Eigen::Vector3d position = Eigen::Vector3d::Zero();
