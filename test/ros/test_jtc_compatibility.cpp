@@ -432,6 +432,109 @@ TEST(TactileGoal, AGraspGoalEndsByTheTactileOutcomeWithoutAllocating) {
   for (int f = 0; f < 2; ++f) EXPECT_NEAR(side.hw.plant().contactForce(f), 1.0, 0.15);
 }
 
+// A cancel that arrives while the fingers touch but before the sensors said so: the grasp ends
+// with the goal (JTC's hold), and a contact felt a moment later starts no force control.
+TEST(TactileGoal, ACancelJustBeforeTheContactIsFeltSqueezesNoMore) {
+  tgc::core::PlantConfig plant;
+  plant.with_object = true;
+  plant.object.offset = 0.0;  // both fingers touch together
+  Side<TestableTactile> side("tactile_controller", plant);
+  ros::Time time(1000.0);
+  const ros::Duration period(0.001);
+  ASSERT_TRUE(side.init(time));
+  side.client->sendGoal(goalTo({0.0, 0.0}, 0.5));
+  ASSERT_TRUE(spinUntil([&] { return side.client->getState() == State::ACTIVE; }));
+  double last_stamp[2] = {-1.0, -1.0};
+  auto cycle = [&] {
+    side.hw.read();
+    if (side.hw.tactileStamp(0) > last_stamp[0] || side.hw.tactileStamp(1) > last_stamp[1]) {
+      auto msg = boost::make_shared<tgc::TactileForces>();
+      msg->header.stamp = ros::Time(std::max(side.hw.tactileStamp(0), side.hw.tactileStamp(1)));
+      msg->names = {"left", "right"};
+      msg->forces = {side.hw.tactileForce(0), side.hw.tactileForce(1)};
+      last_stamp[0] = side.hw.tactileStamp(0);
+      last_stamp[1] = side.hw.tactileStamp(1);
+      side.controller.tactileCallback(msg);
+    }
+    side.controller.update(time, period);
+    side.controller.solvePendingClosure();
+    side.hw.write(period.toSec());
+    time += period;
+  };
+  auto plantForce = [&] {
+    return std::max(side.hw.plant().contactForce(0), side.hw.plant().contactForce(1));
+  };
+  int i = 0;
+  for (; i < 2000 &&
+         !(plantForce() > 0.3 && side.hw.tactileForce(0) < 0.21 && side.hw.tactileForce(1) < 0.21);
+       ++i)
+    cycle();
+  ASSERT_LT(i, 2000);
+  const double at_cancel = plantForce();
+  const double cmd_at_cancel[2] = {side.command(0), side.command(1)};
+  side.client->cancelGoal();
+  ASSERT_TRUE(spinUntil([&] { return side.client->getState().isDone(); }));
+  double peak = 0.0;
+  for (int k = 0; k < 4000; ++k) {
+    cycle();
+    peak = std::max(peak, plantForce());
+    if (k % 10 == 0) ros::spinOnce();
+  }
+  EXPECT_LE(peak, at_cancel + 0.1) << "the cancelled grasp squeezed on";
+}
+
+// A partial-joint grasp goal without the first joint, after a grasp: the grasp timeout counts
+// from the end of the whole trajectory JTC installed, not from the first joint's.
+TEST(TactileGoal, APartialGraspGoalIsTimedByTheWholeTrajectory) {
+  tgc::core::PlantConfig plant;
+  plant.with_object = true;
+  plant.object.offset = 0.0;
+  Side<TestableTactile> side("tactile_controller", plant);
+  ros::Time time(1000.0);
+  const ros::Duration period(0.001);
+  ASSERT_TRUE(side.init(time));
+  double last_stamp[2] = {-1.0, -1.0};
+  auto cycle = [&] {
+    side.hw.read();
+    if (side.hw.tactileStamp(0) > last_stamp[0] || side.hw.tactileStamp(1) > last_stamp[1]) {
+      auto msg = boost::make_shared<tgc::TactileForces>();
+      msg->header.stamp = ros::Time(std::max(side.hw.tactileStamp(0), side.hw.tactileStamp(1)));
+      msg->names = {"left", "right"};
+      msg->forces = {side.hw.tactileForce(0), side.hw.tactileForce(1)};
+      last_stamp[0] = side.hw.tactileStamp(0);
+      last_stamp[1] = side.hw.tactileStamp(1);
+      side.controller.tactileCallback(msg);
+    }
+    side.controller.update(time, period);
+    side.controller.solvePendingClosure();
+    side.hw.write(period.toSec());
+    time += period;
+  };
+  side.client->sendGoal(goalTo({0.0, 0.0}, 1.0));
+  ASSERT_TRUE(spinUntil([&] { return side.client->getState() == State::ACTIVE; }));
+  for (int k = 0; k < 8000 && !side.client->getState().isDone(); ++k) {
+    cycle();
+    if (k % 10 == 0) ros::spinOnce();
+  }
+  ASSERT_TRUE(spinUntil([&] { return side.client->getState().isDone(); }));
+  ASSERT_EQ(side.client->getState(), State::SUCCEEDED);
+  Goal partial;
+  partial.trajectory = trajectory({0.0}, 3.0, {"gripper_right_finger_joint"});
+  side.client->sendGoal(partial);
+  ASSERT_TRUE(spinUntil([&] { return side.client->getState() == State::ACTIVE; }));
+  int k = 0;
+  for (; k < 6000 && !side.client->getState().isDone(); ++k) {
+    cycle();
+    if (k % 10 == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));  // JTC's action monitor
+      ros::spinOnce();
+    }
+  }
+  spinUntil([&] { return side.client->getState().isDone(); }, 2.0);
+  EXPECT_NE(side.client->getResult()->error_string.substr(0, 22), "no force closure withi")
+      << side.client->getResult()->error_string << " after " << k << " ms of a 3 s trajectory";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {

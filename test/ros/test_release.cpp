@@ -106,6 +106,44 @@ TEST_P(ReleaseTest, ANewGraspDuringAGraspStartsFromTheHeldCommand) {
   EXPECT_NEAR(rig.hw.plant().restDiameter(), 0.051, 1e-4);
 }
 
+// A release that starts in the future, sent while a grasp is still in phase I: JTC runs the old
+// closing trajectory until then, so the plugin keeps feeling (it judges what JTC will run).
+TEST_P(ReleaseTest, AReleaseStartingLaterKeepsTheGraspFeelingUntilThen) {
+  Rig rig;
+  ASSERT_TRUE(rig.init(GetParam()));
+  rig.controller.trajectoryCommandCB(trajectoryTo(0.0, 0.0, 2.0));
+  for (int i = 0; i < 300; ++i) rig.cycle();
+  ASSERT_LT(rig.maxForce(), 0.01) << "still phase I";
+  auto release = trajectoryTo(0.044, 0.044, 1.0);
+  release->header.stamp = rig.time + ros::Duration(2.5);
+  rig.controller.trajectoryCommandCB(release);
+  double peak = 0.0, min_cmd = 1.0;
+  for (int i = 0; i < 5000; ++i) {
+    rig.cycle();
+    peak = std::max(peak, rig.maxForce());
+    min_cmd = std::min(min_cmd, rig.command(0));
+  }
+  EXPECT_LE(peak, 1.5) << "a release squeezed harder than the grasp goal force";
+}
+
+// A trajectory that closes and then opens again is a grasp, whatever its last point.
+TEST_P(ReleaseTest, ATrajectoryThatClosesAndReopensIsAGrasp) {
+  Rig rig;
+  ASSERT_TRUE(rig.init(GetParam()));
+  auto msg = trajectoryTo(0.0, 0.0, 2.0);
+  trajectory_msgs::JointTrajectoryPoint back;
+  back.positions = {0.044, 0.044};
+  back.time_from_start = ros::Duration(3.0);
+  msg->points.push_back(back);
+  rig.controller.trajectoryCommandCB(msg);
+  double peak = 0.0;
+  for (int i = 0; i < 4000; ++i) {
+    rig.cycle();
+    peak = std::max(peak, rig.maxForce());
+  }
+  EXPECT_LE(peak, 1.5);
+}
+
 INSTANTIATE_TEST_SUITE_P(BothTactileSources, ReleaseTest,
                          ::testing::Values("topic_controller", "hardware_controller"));
 

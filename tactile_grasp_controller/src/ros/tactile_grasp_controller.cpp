@@ -143,7 +143,7 @@ void TactileGraspController::starting(const ros::Time& time) {
 
 // ---- The control cycle (real-time) --------------------------------------------------------
 
-void TactileGraspController::beginCommand(double now, const Trajectory& curr_traj) {
+void TactileGraspController::beginCommand(double now) {
   grasp_running_ = command_is_grasp_.load(std::memory_order_acquire);
   hold_requested_.store(false, std::memory_order_release);
   frozen_ = false;
@@ -158,7 +158,8 @@ void TactileGraspController::beginCommand(double now, const Trajectory& curr_tra
     q_(j) = std::isfinite(q) ? q : sent_(j);
   }
   core_->start(now, q_);
-  trajectory_end_ = curr_traj.empty() || curr_traj[0].empty() ? 0.0 : curr_traj[0].back().endTime();
+  // The end of the whole trajectory JTC installed (every joint), handed over with it.
+  trajectory_end_ = command_end_.load(std::memory_order_relaxed);
 }
 
 void TactileGraspController::endGoal(bool succeeded, std::int32_t error_code, const char* text) {
@@ -224,13 +225,16 @@ void TactileGraspController::judgeGoal(const TimeData& time_data) {
   } else if (uptime >= trajectory_end_ + grasp_timeout_ && !inForceControl(status) &&
              status.force_control_time == 0.0) {
     std::snprintf(message_.data(), message_.size(),
-                  "no force closure within grasp_timeout %.3f s after the trajectory's end",
+                  "no force closure within grasp_timeout %.3f s after the trajectory's end: "
+                  "holding",
                   grasp_timeout_);
+    frozen_ = true;  // what it has, never more, now that no goal asks for anything
+    held_ = sent_;
     endGoal(false, Result::GOAL_TOLERANCE_VIOLATED, message_.data());
   }
 }
 
-void TactileGraspController::updateFuncExtensionPoint(const Trajectory& curr_traj,
+void TactileGraspController::updateFuncExtensionPoint(const Trajectory& /*curr_traj*/,
                                                       const TimeData& time_data) {
   const double now = time_data.time.toSec();
   const double dt = time_data.period.toSec();
@@ -239,7 +243,7 @@ void TactileGraspController::updateFuncExtensionPoint(const Trajectory& curr_tra
   const std::uint32_t generation = command_generation_.load(std::memory_order_acquire);
   if (generation != seen_generation_) {
     seen_generation_ = generation;
-    beginCommand(now, curr_traj);
+    beginCommand(now);
   }
 
   // Parameters and samples that arrived since the last cycle.

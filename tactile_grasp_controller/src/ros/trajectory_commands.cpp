@@ -10,35 +10,45 @@ namespace tactile_grasp_controller {
 
 // ---- Non-real-time -------------------------------------------------------------------------
 
-bool TactileGraspController::isOpening(const trajectory_msgs::JointTrajectory& trajectory,
-                                       const SentCommand& sent) {
-  const auto& last = trajectory.points.back().positions;
+// What JTC will actually run, not what the message says: the installed trajectory (the old
+// one up to a future start time, the joints a partial goal leaves out, every point, not just
+// the last) sampled from now to its end. A grasp when any sample moves any sensor towards its
+// contact normal, from the command being sent (the Jacobian there: exact for the prismatic
+// gripper, first order for a hand).
+bool TactileGraspController::closesAnySensor(const Trajectory& trajectory, const SentCommand& sent,
+                                             double from) {
   const auto nj = static_cast<Eigen::Index>(this->joint_names_.size());
-  Eigen::VectorXd q(nj);
-  Eigen::VectorXd delta = Eigen::VectorXd::Zero(nj);
-  // From where the new trajectory starts: the command being sent.
-  for (Eigen::Index j = 0; j < nj; ++j) q(j) = sent.position[static_cast<std::size_t>(j)];
-  for (std::size_t k = 0; k < trajectory.joint_names.size() && k < last.size(); ++k) {
-    const auto it =
-        std::find(this->joint_names_.begin(), this->joint_names_.end(), trajectory.joint_names[k]);
-    if (it != this->joint_names_.end())
-      delta(it - this->joint_names_.begin()) = last[k] - q(it - this->joint_names_.begin());
+  Eigen::VectorXd q0(nj);
+  for (Eigen::Index j = 0; j < nj; ++j) q0(j) = sent.position[static_cast<std::size_t>(j)];
+  if (!q0.allFinite()) return true;  // unknown: feel, do not trust
+  planning_kinematics_->update(q0);
+  double end = from;
+  for (const auto& joint : trajectory) {
+    if (!joint.empty()) end = std::max(end, joint.back().endTime());
   }
-  if (!q.allFinite() || !delta.allFinite()) return false;  // unknown: feel, do not trust
-  planning_kinematics_->update(q);
-  // Opening: no sensor moves towards its contact normal.
-  for (std::size_t s = 0; s < parameters_.sensors.size(); ++s) {
-    const Eigen::Vector3d motion =
-        planning_kinematics_->jacobian().middleRows<3>(3 * static_cast<Eigen::Index>(s)) * delta;
-    const double along = motion.dot(planning_kinematics_->normal(s));
-    if (!(along <= 1e-9)) return false;
+  const double step = std::max(0.01, (end - from) / 10000.0);
+  typename Segment::State state(1);
+  Eigen::VectorXd delta(nj);
+  for (double t = from;; t = std::min(t + step, end)) {
+    for (Eigen::Index j = 0; j < nj; ++j) {
+      trajectory_interface::sample(trajectory[static_cast<std::size_t>(j)], t, state);
+      delta(j) = state.position[0] - q0(j);
+    }
+    if (!delta.allFinite()) return true;
+    for (std::size_t s = 0; s < parameters_.sensors.size(); ++s) {
+      const Eigen::Vector3d motion =
+          planning_kinematics_->jacobian().middleRows<3>(3 * static_cast<Eigen::Index>(s)) * delta;
+      if (motion.dot(planning_kinematics_->normal(s)) > 1e-9) return true;
+    }
+    if (t >= end) return false;
   }
-  return true;
 }
 
 // JTC's current trajectory with every joint the loop holds replaced by a hold at its command.
-auto TactileGraspController::holdAtSentCommand(const Trajectory& current,
-                                               const SentCommand& sent) const -> TrajectoryPtr {
+auto TactileGraspController::holdAtSentCommand(const Trajectory& current, const SentCommand& sent)
+    -> TrajectoryPtr {
+  // From now on, so that time_from_start on the state topic reads as JTC's own hold.
+  const double now = this->time_data_.readFromRT()->uptime.toSec();
   auto hold = std::make_shared<Trajectory>(current);
   for (std::size_t j = 0; j < hold->size() && j < this->joint_names_.size(); ++j) {
     if (!sent.held[j]) continue;
@@ -46,7 +56,7 @@ auto TactileGraspController::holdAtSentCommand(const Trajectory& current,
     state.position[0] = sent.position[j];
     state.velocity[0] = 0.0;
     state.acceleration[0] = 0.0;
-    (*hold)[j].assign(1, Segment(0.0, state, 0.0, state));
+    (*hold)[j].assign(1, Segment(now, state, now, state));
   }
   return hold;
 }
@@ -54,6 +64,7 @@ auto TactileGraspController::holdAtSentCommand(const Trajectory& current,
 // A copy of the trajectory just installed whose segments carry no goal: swapped in by the loop
 // at the first contact, it keeps the motion and ends JTC's tolerance checks of the goal.
 void TactileGraspController::prepareDetachedCopy(RealtimeGoalHandlePtr gh) {
+  retire(detached_);
   detached_.reset();
   if (!gh || !installed_) return;
   detached_ = std::make_shared<Trajectory>(*installed_);
@@ -78,10 +89,12 @@ bool TactileGraspController::updateTrajectoryCommand(const JointTrajectoryConstP
   }
 
   std::lock_guard<std::mutex> guard(trajectory_mutex_);
+  // A result the loop set on the previous goal goes out now, before JTC replaces the timer
+  // that would have sent it (JTC sends its own aborts from its update()).
+  if (previous_goal_) previous_goal_->runNonRealtime(ros::TimerEvent());
   sent_out_.read(last_sent_seen_);
   const SentCommand& sent = last_sent_seen_;
   const bool empty = msg->points.empty();
-  const bool grasp = !empty && !isOpening(*msg, sent);
 
   TrajectoryPtr before;
   this->curr_trajectory_box_.get(before);
@@ -100,15 +113,26 @@ bool TactileGraspController::updateTrajectoryCommand(const JointTrajectoryConstP
     this->curr_trajectory_box_.set(hold);
     accepted = true;
   } else {
-    if (sent.overriding) this->curr_trajectory_box_.set(holdAtSentCommand(*before, sent));
+    TrajectoryPtr hold;
+    if (sent.overriding) {
+      hold = holdAtSentCommand(*before, sent);
+      this->curr_trajectory_box_.set(hold);
+    }
     accepted = JointTrajectoryControllerBase::updateTrajectoryCommand(msg, gh, error_string);
     if (!accepted && sent.overriding) this->curr_trajectory_box_.set(before);  // unchanged
+    retire(hold);
   }
   if (!accepted) return false;
 
-  // JTC installed it: keep it (and the one before) alive here, and hand the loop what it is.
-  previous_ = installed_;
+  // JTC installed it: keep it (and the ones before) alive here, and hand the loop what it is.
+  retire(installed_);
   this->curr_trajectory_box_.get(installed_);
+  const double now = this->time_data_.readFromRT()->uptime.toSec();
+  const bool grasp = !empty && closesAnySensor(*installed_, sent, now);
+  double end = 0.0;
+  for (const auto& joint : *installed_) {
+    if (!joint.empty()) end = std::max(end, joint.back().endTime());
+  }
   if (gh) {
     // Sized here, so that neither the loop's result nor JTC's first feedback of this goal
     // allocates in the real-time thread (JTC's own would, 7 times).
@@ -121,11 +145,23 @@ bool TactileGraspController::updateTrajectoryCommand(const JointTrajectoryConstP
       point->velocities.resize(nj);
     }
     feedback.desired.accelerations.resize(nj);
+    previous_goal_ = gh;
   }
   prepareDetachedCopy(grasp ? gh : RealtimeGoalHandlePtr());
+  command_end_.store(end, std::memory_order_relaxed);
   command_is_grasp_.store(grasp, std::memory_order_release);
   detached_generation_ = command_generation_.fetch_add(1, std::memory_order_acq_rel) + 1;
   return true;
+}
+
+void TactileGraspController::retire(const TrajectoryPtr& trajectory) {
+  // Dropped a second after its last use, never in the loop (which may still hold it a cycle).
+  const ros::WallTime now = ros::WallTime::now();
+  retired_.erase(
+      std::remove_if(retired_.begin(), retired_.end(),
+                     [&](const auto& old) { return now - old.second > ros::WallDuration(1.0); }),
+      retired_.end());
+  if (trajectory) retired_.emplace_back(trajectory, now);
 }
 
 void TactileGraspController::cancelCB(GoalHandle gh) {
@@ -134,10 +170,16 @@ void TactileGraspController::cancelCB(GoalHandle gh) {
   const bool ours = active && active->gh_ == gh;
   sent_out_.read(last_sent_seen_);
   JointTrajectoryControllerBase::cancelCB(gh);  // JTC's: ends the goal, holds where it is
-  // Once the plugin commands something of its own (a contact, force control), "where it is" is
-  // the command being sent: the force it has, never more. Before that, JTC's hold as it is.
-  if (ours && last_sent_seen_.overriding) {
+  if (!ours || !command_is_grasp_.load(std::memory_order_acquire)) return;
+  if (last_sent_seen_.overriding) {
+    // The plugin commands something of its own (a contact, force control): "where it is" is
+    // the command being sent, the force it has, never more.
     hold_requested_.store(true, std::memory_order_release);
+  } else {
+    // No contact yet: JTC's hold, as it is, and the grasp ends with the goal, so that a
+    // contact felt a moment later cannot start force control without a goal.
+    command_is_grasp_.store(false, std::memory_order_release);
+    command_generation_.fetch_add(1, std::memory_order_acq_rel);
   }
 }
 

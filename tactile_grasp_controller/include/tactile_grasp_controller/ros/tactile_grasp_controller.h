@@ -106,8 +106,9 @@ class TactileGraspController : public JointTrajectoryControllerBase {
   // Non-real-time helpers.
   bool connectTactileInput(ros::NodeHandle& root_nh, ros::NodeHandle& controller_nh);
   bool advertiseServices(ros::NodeHandle& controller_nh);
-  bool isOpening(const trajectory_msgs::JointTrajectory& trajectory, const SentCommand& sent);
-  TrajectoryPtr holdAtSentCommand(const Trajectory& current, const SentCommand& sent) const;
+  bool closesAnySensor(const Trajectory& trajectory, const SentCommand& sent, double from);
+  void retire(const TrajectoryPtr& trajectory);
+  TrajectoryPtr holdAtSentCommand(const Trajectory& current, const SentCommand& sent);
   void prepareDetachedCopy(RealtimeGoalHandlePtr gh);
   bool setTargetForce(SetTargetForce::Request& req, SetTargetForce::Response& res);
   bool setGains(SetGains::Request& req, SetGains::Response& res);
@@ -122,7 +123,7 @@ class TactileGraspController : public JointTrajectoryControllerBase {
 
   // Real-time helpers.
   void readSamples();
-  void beginCommand(double now, const Trajectory& curr_traj);
+  void beginCommand(double now);
   void judgeGoal(const TimeData& time_data);
   void endGoal(bool succeeded, std::int32_t error_code, const char* text);
   void tryDetachGoalFromTrajectory();
@@ -140,6 +141,7 @@ class TactileGraspController : public JointTrajectoryControllerBase {
   core::LatestValue<ForceArray> goals_in_;
   std::atomic<std::uint32_t> command_generation_{0};  // bumped for every accepted trajectory
   std::atomic<bool> command_is_grasp_{false};         // ... with whether it is a grasp
+  std::atomic<double> command_end_{0.0};              // ... and its end (uptime, s)
   std::atomic<bool> hold_requested_{false};           // cancel: hold at the sent command
   // Real-time to non-real-time: the command being sent (one writer, the loop).
   core::LatestValue<SentCommand> sent_out_;
@@ -151,8 +153,9 @@ class TactileGraspController : public JointTrajectoryControllerBase {
   std::mutex trajectory_mutex_;
   TrajectoryPtr installed_;  // what updateTrajectoryCommand installed last
   TrajectoryPtr detached_;   // the same without its goal handle: JTC stops judging the goal
-  TrajectoryPtr previous_;   // the one before, alive until the next command
+  std::vector<std::pair<TrajectoryPtr, ros::WallTime>> retired_;  // replaced ones, kept 1 s
   std::uint32_t detached_generation_ = 0;
+  RealtimeGoalHandlePtr previous_goal_;  // whose result the loop may have set
 
   std::mutex samples_mutex_;  // tactile callbacks among themselves
   // Service and dynamic_reconfigure callbacks among themselves (recursive: the server takes it
