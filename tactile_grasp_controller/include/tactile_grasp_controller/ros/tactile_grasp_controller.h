@@ -12,8 +12,9 @@
 //     stale trajectory;
 //   - a grasp (re)starts only when JTC accepted the trajectory.
 //
-// A closing trajectory (one that moves some sensor towards its contact normal) is a grasp. Its
-// goal's result:
+// A trajectory is a grasp when what JTC will run (the installed trajectory, sampled from now to
+// its end) moves some sensor towards its contact normal; otherwise a release. A grasp goal's
+// result:
 //   - before the first contact JTC's path tolerances apply; without any contact JTC's goal
 //     tolerances and goal_time decide, exactly as for plain JTC;
 //   - from the first contact the tactile outcome decides (JTC's tolerance checks no longer see
@@ -22,9 +23,9 @@
 //     HOLD stays active until cancelled or preempted; a grasp without force closure
 //     `grasp_timeout` after the trajectory's end aborts; stale or non-finite tactile data abort
 //     with the sensor's name and what is wrong, every joint holding its command.
-// Cancelling a grasp goal holds every joint at its command (the force it had, never more). An
-// empty trajectory stops as in JTC; during a grasp it holds at the command being sent.
-// An opening trajectory (release) is plain JTC.
+// Cancelling a grasp goal after a contact holds every joint at its command (the force it had,
+// never more); before a contact it is JTC's cancel and ends the grasp. An empty trajectory
+// stops as in JTC; during a grasp it holds at the command being sent. A release is plain JTC.
 //
 // Tactile input (`tactile_source`): `topic` subscribes to TactileForces on `tactile_topic`;
 // `hardware` reads the RobotHW's TactileSensorInterface handles, by sensor name, in the loop.
