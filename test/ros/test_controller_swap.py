@@ -91,7 +91,9 @@ class ControllerSwap(unittest.TestCase):
         client = actionlib.SimpleActionClient(
             "/gripper_controller/follow_joint_trajectory", FollowJointTrajectoryAction
         )
-        self.assertTrue(client.wait_for_server(rospy.Duration(10)))
+        # 30 s: this process's status subscriber must reconnect to a server that was just
+        # replaced twice under the same name (seen taking over 10 s once on a loaded machine).
+        self.assertTrue(client.wait_for_server(rospy.Duration(30)), output)
         client.send_goal(trajectory_goal([0.04, 0.04], 0.5))  # open: no object in the way
         self.assertTrue(client.wait_for_result(rospy.Duration(20)))
         self.assertEqual(client.get_state(), GoalStatus.SUCCEEDED)

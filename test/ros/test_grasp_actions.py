@@ -233,12 +233,16 @@ class GraspActions(unittest.TestCase):
         self.client.send_goal(trajectory_goal([0.0, 0.0], 2.0), feedback_cb=feedback.append)
         self.assertTrue(self.client.wait_for_result(rospy.Duration(20)))
         # JTC's action feedback flows during the grasp, with the commanded (tactile) desired
-        # and the error of it.
+        # and the error of it. 0.5 mm: JTC sends its one preallocated feedback message from
+        # another thread while the loop fills the next, so a message can mix two cycles; an
+        # error measured against the trajectory instead of the command is off by centimetres.
         self.assertGreater(len(feedback), 50)
         for fb in feedback:
             for f in range(2):
                 self.assertAlmostEqual(
-                    fb.error.positions[f], fb.desired.positions[f] - fb.actual.positions[f], 9
+                    fb.error.positions[f],
+                    fb.desired.positions[f] - fb.actual.positions[f],
+                    delta=5e-4,
                 )
         held = feedback[-1].desired.positions
         self.assertGreater(held[0], 0.02, "the last feedback shows the fingers held on the roll")
