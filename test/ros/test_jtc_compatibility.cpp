@@ -116,6 +116,31 @@ struct Side {
         [this] { return client->isServerConnected() && state_sub.getNumPublishers() > 0; });
   }
   double command(std::size_t j) const { return joints->getHandle(kJoints[j]).getCommand(); }
+
+  // What the fake node publishes, stamped at acquisition (the topic tactile source).
+  double last_stamp[2] = {-1.0, -1.0};
+  void forwardTactileSamples() {
+    if (!(hw.tactileStamp(0) > last_stamp[0]) && !(hw.tactileStamp(1) > last_stamp[1])) return;
+    auto msg = boost::make_shared<tgc::TactileForces>();
+    msg->header.stamp = ros::Time(std::max(hw.tactileStamp(0), hw.tactileStamp(1)));
+    msg->names = {"left", "right"};
+    msg->forces = {hw.tactileForce(0), hw.tactileForce(1)};
+    last_stamp[0] = hw.tactileStamp(0);
+    last_stamp[1] = hw.tactileStamp(1);
+    if constexpr (std::is_same_v<Controller, TestableTactile>) controller.tactileCallback(msg);
+  }
+  // One control cycle of this side alone (the tactile goal tests).
+  void cycle(ros::Time& time, const ros::Duration& period) {
+    hw.read();
+    forwardTactileSamples();
+    controller.update(time, period);
+    if constexpr (std::is_same_v<Controller, TestableTactile>) controller.solvePendingClosure();
+    hw.write(period.toSec());
+    time += period;
+  }
+  double maxForce() const {
+    return std::max(hw.plant().contactForce(0), hw.plant().contactForce(1));
+  }
 };
 
 class JtcCompatibility : public ::testing::Test {
@@ -124,7 +149,6 @@ class JtcCompatibility : public ::testing::Test {
   Side<TestableJtc> jtc{"plain_jtc"};
   ros::Time time{1000.0};
   const ros::Duration period{0.001};
-  double last_stamp[2] = {-1.0, -1.0};
   int cycles = 0;
   double max_difference = 0.0;
 
@@ -133,24 +157,12 @@ class JtcCompatibility : public ::testing::Test {
     ASSERT_TRUE(jtc.init(time));
   }
 
-  void forwardTactileSamples() {
-    auto& hw = tactile.hw;
-    if (!(hw.tactileStamp(0) > last_stamp[0]) && !(hw.tactileStamp(1) > last_stamp[1])) return;
-    auto msg = boost::make_shared<tgc::TactileForces>();
-    msg->header.stamp = ros::Time(std::max(hw.tactileStamp(0), hw.tactileStamp(1)));
-    msg->names = {"left", "right"};
-    msg->forces = {hw.tactileForce(0), hw.tactileForce(1)};
-    last_stamp[0] = hw.tactileStamp(0);
-    last_stamp[1] = hw.tactileStamp(1);
-    tactile.controller.tactileCallback(msg);
-  }
-
   // `n` control cycles of both, the commands compared sample for sample.
   void run(int n) {
     for (int i = 0; i < n; ++i) {
       tactile.hw.read();
       jtc.hw.read();
-      forwardTactileSamples();
+      tactile.forwardTactileSamples();
       tactile.controller.update(time, period);
       tactile.controller.solvePendingClosure();
       jtc.controller.update(time, period);
@@ -404,19 +416,10 @@ TEST(TactileGoal, AGraspGoalEndsByTheTactileOutcomeWithoutAllocating) {
   toleranceOf(goal, 0.002, 0.001, 0.1);
   side.client->sendGoal(goal);
   ASSERT_TRUE(spinUntil([&] { return side.client->getState() == State::ACTIVE; }));
-  double last_stamp[2] = {-1.0, -1.0};
   long allocations = 0;
   for (int i = 0; i < 8000 && !side.client->getState().isDone(); ++i) {
     side.hw.read();
-    if (side.hw.tactileStamp(0) > last_stamp[0] || side.hw.tactileStamp(1) > last_stamp[1]) {
-      auto msg = boost::make_shared<tgc::TactileForces>();
-      msg->header.stamp = ros::Time(std::max(side.hw.tactileStamp(0), side.hw.tactileStamp(1)));
-      msg->names = {"left", "right"};
-      msg->forces = {side.hw.tactileForce(0), side.hw.tactileForce(1)};
-      last_stamp[0] = side.hw.tactileStamp(0);
-      last_stamp[1] = side.hw.tactileStamp(1);
-      side.controller.tactileCallback(msg);
-    }
+    side.forwardTactileSamples();
     tgc_test::startCountingAllocations();
     side.controller.update(time, period);
     allocations += tgc_test::stopCountingAllocations();
@@ -444,40 +447,21 @@ TEST(TactileGoal, ACancelJustBeforeTheContactIsFeltSqueezesNoMore) {
   ASSERT_TRUE(side.init(time));
   side.client->sendGoal(goalTo({0.0, 0.0}, 0.5));
   ASSERT_TRUE(spinUntil([&] { return side.client->getState() == State::ACTIVE; }));
-  double last_stamp[2] = {-1.0, -1.0};
-  auto cycle = [&] {
-    side.hw.read();
-    if (side.hw.tactileStamp(0) > last_stamp[0] || side.hw.tactileStamp(1) > last_stamp[1]) {
-      auto msg = boost::make_shared<tgc::TactileForces>();
-      msg->header.stamp = ros::Time(std::max(side.hw.tactileStamp(0), side.hw.tactileStamp(1)));
-      msg->names = {"left", "right"};
-      msg->forces = {side.hw.tactileForce(0), side.hw.tactileForce(1)};
-      last_stamp[0] = side.hw.tactileStamp(0);
-      last_stamp[1] = side.hw.tactileStamp(1);
-      side.controller.tactileCallback(msg);
-    }
-    side.controller.update(time, period);
-    side.controller.solvePendingClosure();
-    side.hw.write(period.toSec());
-    time += period;
-  };
-  auto plantForce = [&] {
-    return std::max(side.hw.plant().contactForce(0), side.hw.plant().contactForce(1));
-  };
+  auto cycle = [&] { side.cycle(time, period); };
   int i = 0;
-  for (; i < 2000 &&
-         !(plantForce() > 0.3 && side.hw.tactileForce(0) < 0.21 && side.hw.tactileForce(1) < 0.21);
+  for (; i < 2000 && !(side.maxForce() > 0.3 && side.hw.tactileForce(0) < 0.21 &&
+                       side.hw.tactileForce(1) < 0.21);
        ++i)
     cycle();
   ASSERT_LT(i, 2000);
-  const double at_cancel = plantForce();
+  const double at_cancel = side.maxForce();
   const double cmd_at_cancel[2] = {side.command(0), side.command(1)};
   side.client->cancelGoal();
   ASSERT_TRUE(spinUntil([&] { return side.client->getState().isDone(); }));
   double peak = 0.0;
   for (int k = 0; k < 4000; ++k) {
     cycle();
-    peak = std::max(peak, plantForce());
+    peak = std::max(peak, side.maxForce());
     if (k % 10 == 0) ros::spinOnce();
   }
   EXPECT_LE(peak, at_cancel + 0.1) << "the cancelled grasp squeezed on";
@@ -493,23 +477,7 @@ TEST(TactileGoal, APartialGraspGoalIsTimedByTheWholeTrajectory) {
   ros::Time time(1000.0);
   const ros::Duration period(0.001);
   ASSERT_TRUE(side.init(time));
-  double last_stamp[2] = {-1.0, -1.0};
-  auto cycle = [&] {
-    side.hw.read();
-    if (side.hw.tactileStamp(0) > last_stamp[0] || side.hw.tactileStamp(1) > last_stamp[1]) {
-      auto msg = boost::make_shared<tgc::TactileForces>();
-      msg->header.stamp = ros::Time(std::max(side.hw.tactileStamp(0), side.hw.tactileStamp(1)));
-      msg->names = {"left", "right"};
-      msg->forces = {side.hw.tactileForce(0), side.hw.tactileForce(1)};
-      last_stamp[0] = side.hw.tactileStamp(0);
-      last_stamp[1] = side.hw.tactileStamp(1);
-      side.controller.tactileCallback(msg);
-    }
-    side.controller.update(time, period);
-    side.controller.solvePendingClosure();
-    side.hw.write(period.toSec());
-    time += period;
-  };
+  auto cycle = [&] { side.cycle(time, period); };
   side.client->sendGoal(goalTo({0.0, 0.0}, 1.0));
   ASSERT_TRUE(spinUntil([&] { return side.client->getState() == State::ACTIVE; }));
   for (int k = 0; k < 8000 && !side.client->getState().isDone(); ++k) {
