@@ -17,5 +17,20 @@ for ns in tactile_controller plain_jtc; do
   rosparam set "$ns/constraints" "{goal_time: 0.5, stopped_velocity_tolerance: 0.0}"
 done
 rosparam load config/tiago_gripper.yaml tactile_controller/grasp
-[ -n "${TGC_BENCH_PARAMS:-}" ] && eval "$TGC_BENCH_PARAMS"
-"$binary" "$@"
+[ -n "${TGC_BENCH_PARAMS:-}" ] && eval "$TGC_BENCH_PARAMS"  # e.g. a parameter to vary
+if [ $# -gt 0 ]; then
+  "$binary" "$@"
+  exit
+fi
+# One process per case, five processes per case: a case measured after others in the same
+# process runs on their leftovers (heap layout, threads) and its tail grew by up to 5x (the
+# plugin's phase I after plain JTC's three cases), and the tail of one process differs from the
+# next by as much. Each process reports the medians of its 5 repetitions; the table is the
+# median over the processes, with their range.
+processes=${TGC_BENCH_PROCESSES:-5}
+for case in BusyWait/200 BusyWait/500 JtcUpdate/0 JtcUpdate/1 JtcUpdate/2 PluginUpdate/0 \
+  PluginUpdate/1 PluginUpdate/2; do
+  for ((i = 0; i < processes; ++i)); do
+    "$binary" --benchmark_filter="^BM_${case}/" | grep -E "_median " || true
+  done
+done | /usr/bin/python3 tools/benchmark_medians.py
