@@ -28,9 +28,12 @@ fi
 # next by as much. Each process reports the medians of its 5 repetitions; the table is the
 # median over the processes, with their range.
 processes=${TGC_BENCH_PROCESSES:-5}
-for case in BusyWait/200 BusyWait/500 JtcUpdate/0 JtcUpdate/1 JtcUpdate/2 PluginUpdate/0 \
-  PluginUpdate/1 PluginUpdate/2; do
+# Plain JTC and the plugin alternate, process by process, so that both see the same spells of a
+# busy host.
+for phase in 0 1 2; do
   for ((i = 0; i < processes; ++i)); do
-    "$binary" --benchmark_filter="^BM_${case}/" | grep -E "_median " || true
+    for case in BusyWait/$((200 + 300 * (phase % 2))) JtcUpdate/$phase PluginUpdate/$phase; do
+      "$binary" --benchmark_filter="^BM_${case}/" | grep -E "_median " || true
+    done
   done
 done | /usr/bin/python3 tools/benchmark_medians.py
