@@ -9,65 +9,19 @@
 #include <cmath>
 
 #include "allocation_counter.h"
-#include "tactile_grasp_controller/ros/fake_gripper_hw.h"
+#include "fake_gripper_rig.h"
 #include "tactile_grasp_controller/ros/tactile_sensor_interface.h"
-#include "testable_controllers.h"
 
 namespace tgc = tactile_grasp_controller;
 using tgc::ros_glue::FakeGripperHW;
 using tgc::ros_glue::SensorFault;
+using tgc_ros_test::offsetTapeRoll;
+using tgc_ros_test::Rig;
 using tgc_ros_test::TestableTactile;
 
 namespace {
 
 constexpr double kGoalForce = 1.0;  // N, config/tiago_gripper.yaml
-
-tgc::core::PlantConfig offsetTapeRoll() {
-  tgc::core::PlantConfig config;
-  config.with_object = true;
-  config.object.mass = 0.049;
-  config.object.diameter = 0.051;
-  config.object.stiffness = 1000.0;
-  config.object.offset = 0.012;  // towards the left finger
-  return config;
-}
-
-trajectory_msgs::JointTrajectory::Ptr closing() {
-  auto msg = boost::make_shared<trajectory_msgs::JointTrajectory>();
-  msg->joint_names = {"gripper_left_finger_joint", "gripper_right_finger_joint"};
-  trajectory_msgs::JointTrajectoryPoint end;
-  end.positions = {0.0, 0.0};
-  end.time_from_start = ros::Duration(2.0);
-  msg->points = {end};
-  return msg;
-}
-
-// The fake gripper driven by one controller, cycle by cycle, at 1 kHz of synthetic time.
-struct Rig {
-  static constexpr double kStart = 1000.0;  // s, ROS time of the first cycle
-  FakeGripperHW hw{offsetTapeRoll(), 0.044, kStart};
-  TestableTactile controller;
-  ros::Time time{kStart};
-  const ros::Duration period{0.001};
-  hardware_interface::PositionJointInterface* joints =
-      hw.get<hardware_interface::PositionJointInterface>();
-
-  bool init(const std::string& ns) {
-    ros::NodeHandle root, nh(ns);
-    controller_interface::ControllerBase::ClaimedResources claimed;
-    return controller.initRequest(&hw, root, nh, claimed);
-  }
-  void cycle() {
-    hw.read();
-    controller.update(time, period);
-    controller.solvePendingClosure();  // in this thread: no wall-clock worker
-    hw.write(period.toSec());
-    time += period;
-  }
-  double command(int finger) const {
-    return joints->getHandle(FakeGripperHW::kJointNames[finger]).getCommand();
-  }
-};
 
 // Joints without tactile sensors, or with only some of them.
 class PartialRobot : public hardware_interface::RobotHW {
@@ -106,9 +60,8 @@ bool initOn(hardware_interface::RobotHW* robot, const std::string& ns) {
 
 TEST(HardwareTactile, GraspsAnOffsetObjectFromTheRobotsSensorsWithoutAllocating) {
   Rig rig;
-  ASSERT_TRUE(rig.init("hardware_controller"));
-  ASSERT_TRUE(rig.controller.startRequest(rig.time));
-  rig.controller.trajectoryCommandCB(closing());
+  ASSERT_TRUE(rig.init("hardware_controller"));  // and started
+  rig.controller.trajectoryCommandCB(tgc_ros_test::trajectoryTo(0.0, 0.0, 2.0));
 
   // Which finger touched first: the left one, 12 mm closer to the object.
   double first_left = -1.0, first_right = -1.0;
@@ -139,9 +92,8 @@ TEST(HardwareTactile, GraspsAnOffsetObjectFromTheRobotsSensorsWithoutAllocating)
 
 TEST(HardwareTactile, AStaleHardwareSensorFreezesTheFingers) {
   Rig rig;
-  ASSERT_TRUE(rig.init("hardware_controller"));
-  ASSERT_TRUE(rig.controller.startRequest(rig.time));
-  rig.controller.trajectoryCommandCB(closing());
+  ASSERT_TRUE(rig.init("hardware_controller"));  // and started
+  rig.controller.trajectoryCommandCB(tgc_ros_test::trajectoryTo(0.0, 0.0, 2.0));
   while (rig.hw.plant().contactForce(0) <= 0.0 && rig.time.toSec() < Rig::kStart + 3.0) {
     rig.cycle();
   }

@@ -18,7 +18,7 @@ std::string joinErrors(const std::vector<core::ParameterError>& errors) {
 
 }  // namespace
 
-bool TactileGraspController::advertiseServices(ros::NodeHandle& controller_nh) {
+void TactileGraspController::advertiseServices(ros::NodeHandle& controller_nh) {
   services_.push_back(controller_nh.advertiseService(
       "set_target_force", &TactileGraspController::setTargetForce, this));
   services_.push_back(
@@ -36,7 +36,6 @@ bool TactileGraspController::advertiseServices(ros::NodeHandle& controller_nh) {
   showInReconfigure();
   reconfigure_server_->setCallback(
       [this](TactileGraspConfig& config, std::uint32_t level) { reconfigure(config, level); });
-  return true;
 }
 
 bool TactileGraspController::applyTuning(const core::ForceControlTuning& tuning,

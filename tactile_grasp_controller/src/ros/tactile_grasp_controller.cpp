@@ -113,7 +113,7 @@ bool TactileGraspController::init(hardware_interface::PositionJointInterface* hw
   }
 
   if (!connectTactileInput(root_nh, controller_nh)) return false;
-  if (!advertiseServices(controller_nh)) return false;
+  advertiseServices(controller_nh);
   ready_.store(true, std::memory_order_release);
   ROS_INFO_STREAM_NAMED(name, "Tactile grasp controller ready: "
                                   << n << " sensors from " << tactile_description_ << ", mode "
@@ -162,6 +162,12 @@ void TactileGraspController::beginCommand(double now) {
   trajectory_end_ = command_end_.load(std::memory_order_relaxed);
 }
 
+void TactileGraspController::freeze() {
+  if (frozen_) return;  // already holding: keep what was held first
+  frozen_ = true;
+  held_ = sent_;
+}
+
 void TactileGraspController::endGoal(bool succeeded, std::int32_t error_code, const char* text) {
   // The loop ends a goal as JTC's own update() does: through rt_active_goal_, from this thread.
   RealtimeGoalHandlePtr goal(this->rt_active_goal_);
@@ -187,10 +193,7 @@ void TactileGraspController::judgeGoal(const TimeData& time_data) {
   for (std::size_t s = 0; s < status.sensors.size(); ++s) {
     const auto& sensor = status.sensors[s];
     if (!core::GraspController::faulty(sensor)) continue;
-    if (!frozen_) {
-      frozen_ = true;
-      held_ = sent_;
-    }
+    freeze();
     if (!fault_reported_ && this->rt_active_goal_) {
       if (sensor.invalid) {
         std::snprintf(message_.data(), message_.size(),
@@ -228,8 +231,7 @@ void TactileGraspController::judgeGoal(const TimeData& time_data) {
                   "no force closure within grasp_timeout %.3f s after the trajectory's end: "
                   "holding",
                   grasp_timeout_);
-    frozen_ = true;  // what it has, never more, now that no goal asks for anything
-    held_ = sent_;
+    freeze();  // what it has, never more, now that no goal asks for anything
     endGoal(false, Result::GOAL_TOLERANCE_VIOLATED, message_.data());
   }
 }
@@ -262,10 +264,8 @@ void TactileGraspController::updateFuncExtensionPoint(const Trajectory& /*curr_t
     return;
   }
 
-  if (hold_requested_.exchange(false, std::memory_order_acq_rel) && !frozen_) {
-    frozen_ = true;  // cancelled: every joint stays at its command
-    held_ = sent_;
-  }
+  // Cancelled: every joint stays at its command.
+  if (hold_requested_.exchange(false, std::memory_order_acq_rel)) freeze();
 
   for (std::size_t j = 0; j < nj; ++j) {
     q_(j) = this->current_state_.position[j];

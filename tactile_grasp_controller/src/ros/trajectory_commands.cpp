@@ -7,6 +7,19 @@
 #include "tactile_grasp_controller/ros/trajectory_validation.h"
 
 namespace tactile_grasp_controller {
+namespace {
+
+// The uptime at which the last joint's trajectory ends (0 for an empty one).
+template <typename Trajectory>
+double endTime(const Trajectory& trajectory) {
+  double end = 0.0;
+  for (const auto& joint : trajectory) {
+    if (!joint.empty()) end = std::max(end, joint.back().endTime());
+  }
+  return end;
+}
+
+}  // namespace
 
 // ---- Non-real-time -------------------------------------------------------------------------
 
@@ -22,10 +35,7 @@ bool TactileGraspController::closesAnySensor(const Trajectory& trajectory, const
   for (Eigen::Index j = 0; j < nj; ++j) q0(j) = sent.position[static_cast<std::size_t>(j)];
   if (!q0.allFinite()) return true;  // unknown: feel, do not trust
   planning_kinematics_->update(q0);
-  double end = from;
-  for (const auto& joint : trajectory) {
-    if (!joint.empty()) end = std::max(end, joint.back().endTime());
-  }
+  const double end = std::max(from, endTime(trajectory));
   const double step = std::max(0.01, (end - from) / 10000.0);
   typename Segment::State state(1);
   Eigen::VectorXd delta(nj);
@@ -102,14 +112,10 @@ bool TactileGraspController::updateTrajectoryCommand(const JointTrajectoryConstP
   if (sent.overriding && empty) {
     // Stop during a grasp: hold at the command being sent, the goal carried by the hold as
     // JTC's own stop does.
-    const double t0 = this->time_data_.readFromRT()->uptime.toSec();
-    auto hold = std::make_shared<Trajectory>(this->joint_names_.size());
-    for (std::size_t j = 0; j < hold->size(); ++j) {
-      typename Segment::State state(1);
-      state.position[0] = sent.position[j];
-      (*hold)[j].assign(1, Segment(t0, state, t0, state));
-      (*hold)[j].front().setGoalHandle(gh);
-    }
+    SentCommand all = sent;
+    all.held.fill(true);
+    TrajectoryPtr hold = holdAtSentCommand(*before, all);
+    for (auto& joint : *hold) joint.front().setGoalHandle(gh);
     this->curr_trajectory_box_.set(hold);
     accepted = true;
   } else {
@@ -129,10 +135,6 @@ bool TactileGraspController::updateTrajectoryCommand(const JointTrajectoryConstP
   this->curr_trajectory_box_.get(installed_);
   const double now = this->time_data_.readFromRT()->uptime.toSec();
   const bool grasp = !empty && closesAnySensor(*installed_, sent, now);
-  double end = 0.0;
-  for (const auto& joint : *installed_) {
-    if (!joint.empty()) end = std::max(end, joint.back().endTime());
-  }
   if (gh) {
     // Sized here, so that neither the loop's result nor JTC's first feedback of this goal
     // allocates in the real-time thread (JTC's own would, 7 times).
@@ -148,7 +150,7 @@ bool TactileGraspController::updateTrajectoryCommand(const JointTrajectoryConstP
     previous_goal_ = gh;
   }
   prepareDetachedCopy(grasp ? gh : RealtimeGoalHandlePtr());
-  command_end_.store(end, std::memory_order_relaxed);
+  command_end_.store(endTime(*installed_), std::memory_order_relaxed);
   command_is_grasp_.store(grasp, std::memory_order_release);
   detached_generation_ = command_generation_.fetch_add(1, std::memory_order_acq_rel) + 1;
   return true;

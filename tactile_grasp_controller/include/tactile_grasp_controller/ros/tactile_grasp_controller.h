@@ -106,7 +106,7 @@ class TactileGraspController : public JointTrajectoryControllerBase {
 
   // Non-real-time helpers.
   bool connectTactileInput(ros::NodeHandle& root_nh, ros::NodeHandle& controller_nh);
-  bool advertiseServices(ros::NodeHandle& controller_nh);
+  void advertiseServices(ros::NodeHandle& controller_nh);
   bool closesAnySensor(const Trajectory& trajectory, const SentCommand& sent, double from);
   void retire(const TrajectoryPtr& trajectory);
   TrajectoryPtr holdAtSentCommand(const Trajectory& current, const SentCommand& sent);
@@ -126,6 +126,7 @@ class TactileGraspController : public JointTrajectoryControllerBase {
   void readSamples();
   void beginCommand(double now);
   void judgeGoal(const TimeData& time_data);
+  void freeze();  // every joint holds the command sent last, from now on
   void endGoal(bool succeeded, std::int32_t error_code, const char* text);
   void tryDetachGoalFromTrajectory();
   void writeCommand();
