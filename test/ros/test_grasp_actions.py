@@ -193,30 +193,6 @@ class GraspActions(unittest.TestCase):
         # The release itself preempts the holding goal.
         self.assert_release_never_squeezes()
 
-    def test_finish_that_never_settles_is_aborted_naming_the_sensor(self):
-        # k misjudged x100: the force creeps up far too slowly to settle within settle_timeout
-        # (2 s in fake_gripper_settle_timeout.test); the goal is aborted and the fingers hold.
-        if rospy.get_param(CONTROLLER + "/grasp/settle_timeout", 15.0) > 5.0:
-            self.skipTest("needs a short settle_timeout: fake_gripper_settle_timeout.test")
-        self.assertTrue(self.set_stiffness(100000.0).success)
-        try:
-            self.assertTrue(self.grasp(timeout=30))
-            self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
-            result = self.client.get_result()
-            self.assertEqual(result.error_code, FollowJointTrajectoryResult.GOAL_TOLERANCE_VIOLATED)
-            self.assertIn("did not settle within settle_timeout", result.error_string)
-            self.assertRegex(result.error_string, "tactile sensor '(left|right)'")
-            before = self.recorder.latest(self.recorder.jtc).desired.positions
-            wait_for(
-                lambda: len(self.recorder.since(self.recorder.jtc, time.monotonic() - 0.5)) >= 20,
-                3,
-                "half a second of controller state",
-            )
-            after = self.recorder.latest(self.recorder.jtc).desired.positions
-            self.assertEqual(list(after), list(before))
-        finally:
-            self.assertTrue(self.set_stiffness(1000.0).success)
-
     def test_01_loaded_and_running_beside_a_stopped_stock_jtc(self):
         self.assertEqual(self.controller_state("gripper_controller"), "running")
         self.assertIn(self.controller_state("gripper_jtc"), ("initialized", "stopped"))
@@ -451,6 +427,34 @@ class GraspActions(unittest.TestCase):
         self.assertEqual(self.controller_state("gripper_controller"), "running")
 
 
+class SettleTimeoutActions(GraspActions):
+    """The case that needs a short settle_timeout (fake_gripper_settle_timeout.test, 2 s): kept
+    out of GraspActions, so that fake_gripper.test neither waits 15 s for it nor passes it
+    skipped."""
+
+    def test_finish_that_never_settles_is_aborted_naming_the_sensor(self):
+        # k misjudged x100: the force creeps up far too slowly to settle within settle_timeout
+        # (2 s in fake_gripper_settle_timeout.test); the goal is aborted and the fingers hold.
+        self.assertTrue(self.set_stiffness(100000.0).success)
+        try:
+            self.assertTrue(self.grasp(timeout=30))
+            self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
+            result = self.client.get_result()
+            self.assertEqual(result.error_code, FollowJointTrajectoryResult.GOAL_TOLERANCE_VIOLATED)
+            self.assertIn("did not settle within settle_timeout", result.error_string)
+            self.assertRegex(result.error_string, "tactile sensor '(left|right)'")
+            before = self.recorder.latest(self.recorder.jtc).desired.positions
+            wait_for(
+                lambda: len(self.recorder.since(self.recorder.jtc, time.monotonic() - 0.5)) >= 20,
+                3,
+                "half a second of controller state",
+            )
+            after = self.recorder.latest(self.recorder.jtc).desired.positions
+            self.assertEqual(list(after), list(before))
+        finally:
+            self.assertTrue(self.set_stiffness(1000.0).success)
+
+
 def selected_cases(case_class, names):
     """The test case class with only the named tests left (all of them for no names)."""
     every = unittest.TestLoader().getTestCaseNames(case_class)
@@ -463,5 +467,8 @@ def selected_cases(case_class, names):
 
 if __name__ == "__main__":
     rospy.init_node("test_grasp_actions")
-    cases = selected_cases(GraspActions, rospy.get_param("~cases", []))
+    suite = (
+        SettleTimeoutActions if rospy.get_param("~settle_timeout_suite", False) else GraspActions
+    )
+    cases = selected_cases(suite, rospy.get_param("~cases", []))
     rostest.rosrun("tactile_grasp_controller", "grasp_actions", cases)
