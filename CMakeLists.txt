@@ -18,6 +18,7 @@ find_path(KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+# COIN-OR CLP: the tests' and the benchmark's oracle of the real-time force-closure solver.
 pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
 
 # The ros_control stack is optional: Debian does not package it. Without it, everything but
@@ -80,11 +81,11 @@ catkin_package(
 
 # ---- Core: middleware-agnostic, no ROS headers -------------------------------------------
 add_library(tactile_grasp_core
-  tactile_grasp_controller/src/core/async_force_closure.cpp
   tactile_grasp_controller/src/core/contact_detector.cpp
   tactile_grasp_controller/src/core/force_closure.cpp
   tactile_grasp_controller/src/core/grasp_controller.cpp
   tactile_grasp_controller/src/core/grasp_force_law.cpp
+  tactile_grasp_controller/src/core/max_min_program.cpp
   tactile_grasp_controller/src/core/gripper_plant.cpp
   tactile_grasp_controller/src/core/parameters.cpp
   tactile_grasp_controller/src/core/phase.cpp
@@ -95,7 +96,7 @@ target_include_directories(tactile_grasp_core PUBLIC
   ${orocos_kdl_INCLUDE_DIRS} ${KDL_PARSER_INCLUDE_DIR})
 target_link_libraries(tactile_grasp_core PUBLIC
   Eigen3::Eigen ${orocos_kdl_LIBRARIES} ${KDL_PARSER_LIBRARY} PkgConfig::URDFDOM
-  PkgConfig::CLP yaml-cpp pthread)
+  yaml-cpp pthread)
 set_target_properties(tactile_grasp_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 find_package(benchmark QUIET)
@@ -195,23 +196,27 @@ set_target_properties(_core PROPERTIES
 # ---- Benchmarks ---------------------------------------------------------------------------
 if(benchmark_FOUND)
   add_executable(core_benchmark benchmark/core_benchmark.cpp test/core/test_support.cpp
-    test/core/spring_plant.cpp)
+    test/core/spring_plant.cpp test/core/clp_force_closure.cpp)
   target_include_directories(core_benchmark PRIVATE test/core)
-  target_link_libraries(core_benchmark tactile_grasp_core benchmark::benchmark)
+  target_link_libraries(core_benchmark tactile_grasp_core PkgConfig::CLP benchmark::benchmark)
   target_compile_definitions(core_benchmark PRIVATE TGC_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 endif()
 
 # ---- Tests --------------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
   set(TGC_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
-  foreach(name contact_detector parameters sensor_kinematics force_closure grasp_force_law
-               grasp_controller allocation gripper_plant latest_value)
+  foreach(name contact_detector parameters sensor_kinematics force_closure max_min_program
+               grasp_force_law grasp_controller allocation gripper_plant latest_value)
     catkin_add_gtest(test_${name} test/core/test_${name}.cpp test/core/test_support.cpp
                      test/core/spring_plant.cpp)
     target_link_libraries(test_${name} tactile_grasp_core gtest_main)
     target_compile_definitions(test_${name} PRIVATE TGC_SOURCE_DIR="${TGC_TEST_DATA}")
   endforeach()
   target_sources(test_allocation PRIVATE test/core/allocation_counter.cpp)
+  foreach(name force_closure max_min_program)
+    target_sources(test_${name} PRIVATE test/core/clp_force_closure.cpp)
+    target_link_libraries(test_${name} PkgConfig::CLP)
+  endforeach()
 
   # The LabJack publisher needs rospy and Debian's ROS packages only, not ros_control.
   find_package(rostest REQUIRED)

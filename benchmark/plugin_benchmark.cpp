@@ -45,7 +45,7 @@ trajectory_msgs::JointTrajectory::Ptr closing(double left, double right) {
 // SCHED_FIFO (priority 80) and locked memory for the calling thread while it lives; without
 // the permission (not root, no rtprio limit) it changes nothing and says so in `active`.
 // The timed thread also gets the last core to itself: every other thread of the process (the
-// controllers' publishers and force-closure worker, ROS's) is moved to the other cores, as a
+// controllers' publishers, ROS's) is moved to the other cores, as a
 // real-time deployment isolates its control core.
 struct RealTimeSection {
   int policy = SCHED_OTHER;

@@ -26,7 +26,7 @@ float64[] delta          # rad or m, J^+ u of eq. (5); 0 outside phase III
 
 bool force_closure
 float64 closure_margin
-bool closure_pending
+bool closure_pending     # always false: closure is solved in the control cycle (kept for the layout)
 uint8 outcome
 uint32 events            # GraspEvent bits of this cycle (see grasp_controller.h)
 

@@ -1,15 +1,15 @@
 // update() must not touch the heap: a counting operator new, per thread, around 100,000
-// control cycles that include contacts, force closure (solved on the worker thread, whose
-// allocations are not the real-time thread's), phase changes, lost contacts, stale data and
-// run-time parameter changes.
+// control cycles that include contacts, force closure (solved in the cycle), phase changes,
+// lost contacts, stale data and run-time parameter changes.
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <array>
 #include <new>
-#include <thread>
+#include <random>
 
 #include "allocation_counter.h"
 #include "spring_plant.h"
@@ -40,7 +40,7 @@ TEST(Allocation, CounterSeesEveryKindOfAllocation) {
 TEST(Allocation, UpdateAllocatesNothingOverAHundredThousandCycles) {
   auto p = tgc_test::gripperParameters();
   p.tuning.mode = core::ForceControlMode::kHold;
-  core::GraspController controller(p, tgc_test::gripperUrdf(), /*start_worker=*/true);
+  core::GraspController controller(p, tgc_test::gripperUrdf());
   tgc_test::SpringGripperConfig config;
   config.object_center = 0.006;
   config.noise_std = 0.004;
@@ -80,8 +80,6 @@ TEST(Allocation, UpdateAllocatesNothingOverAHundredThousandCycles) {
       ++phase_changes;
       last_phase = controller.status().joints[0].phase;
     }
-    // Give the worker a chance on this 2-core machine, without blocking the loop.
-    if (controller.status().closure_pending) std::this_thread::yield();
   }
   const long allocations = tgc_test::stopCountingAllocations();
 
@@ -92,4 +90,63 @@ TEST(Allocation, UpdateAllocatesNothingOverAHundredThousandCycles) {
   EXPECT_TRUE(events & core::kEventContactLost);
   EXPECT_TRUE(events & core::kEventSensorStale);
   EXPECT_GE(phase_changes, 10);
+}
+
+TEST(Allocation, ForceClosureAllocatesNothingOnAnyContactSet) {
+  // Random, antipodal, duplicated and frictionless sets of 0 to 8 contacts, both contact
+  // models and coarse and fine cones: the solver was sized once, before counting.
+  std::mt19937 rng(15);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  core::FrictionModel soft, point;
+  soft.cone_edges = 16;
+  point.contact_model = core::ContactModel::kPointWithFriction;
+  point.cone_edges = 4;
+  core::ForceClosureSolver soft_solver(soft), point_solver(point);
+  std::array<core::Contact, core::ForceClosureSolver::kMaxContacts> contacts{};
+  int closures = 0, pivots = 0;
+  tgc_test::startCountingAllocations();
+  for (int trial = 0; trial < 4000; ++trial) {
+    const std::size_t n = static_cast<std::size_t>(trial % 9);
+    for (std::size_t i = 0; i < n; ++i) {
+      contacts[i].position = 0.03 * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+      contacts[i].normal = -contacts[i].position.normalized();
+      if (trial % 3 == 1 && i % 2 == 1) {  // antipodal to the previous one
+        contacts[i].position = -contacts[i - 1].position;
+        contacts[i].normal = -contacts[i - 1].normal;
+      }
+      if (trial % 5 == 2 && i > 0) contacts[i] = contacts[i - 1];  // duplicated
+    }
+    core::ForceClosureSolver& solver = trial % 2 ? soft_solver : point_solver;
+    const auto& result = solver.evaluate(contacts.data(), n);
+    closures += result.force_closure ? 1 : 0;
+    pivots += result.iterations;
+  }
+  const long allocations = tgc_test::stopCountingAllocations();
+  EXPECT_EQ(allocations, 0);
+  EXPECT_GT(closures, 500);  // the solver really ran to the end on many of them
+  EXPECT_GT(pivots, 10000);
+}
+
+TEST(Allocation, ThreeFingerHandEnteringPhaseThreeAllocatesNothing) {
+  // The geometric predicate on three chains: each fingertip's contact is evaluated in the cycle
+  // in which it arrives, and the third closes the grasp, all under the counter.
+  core::GraspController controller(tgc_test::handParameters(), tgc_test::handUrdf());
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(9), traj = q;
+  std::vector<core::TactileSample> samples(3);
+  std::uint32_t events = 0;
+  tgc_test::startCountingAllocations();
+  for (int grasp = 0; grasp < 20; ++grasp) {
+    const double t0 = grasp * 1.0;
+    controller.start(t0, q);
+    for (int i = 1; i <= 200; ++i) {
+      const double t = t0 + 0.001 * i;
+      for (int s = 0; s < 3; ++s) samples[s] = {i > 20 + 40 * s ? 0.5 : 0.0, t};
+      controller.update(t, 0.001, q, traj, samples);
+      events |= controller.status().events;
+    }
+  }
+  const long allocations = tgc_test::stopCountingAllocations();
+  EXPECT_EQ(allocations, 0);
+  EXPECT_TRUE(events & core::kEventForceClosure);
+  EXPECT_EQ(controller.status().joints[7].phase, core::Phase::kForceControl);
 }

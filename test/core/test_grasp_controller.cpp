@@ -24,7 +24,7 @@ struct Driver {
   std::uint32_t seen_events = 0;
 
   explicit Driver(const core::GraspParameters& p, const std::string& urdf = tgc_test::gripperUrdf())
-      : controller(p, urdf, false), samples(p.sensors.size()) {
+      : controller(p, urdf), samples(p.sensors.size()) {
     q = traj = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(p.joints.size()), 0.04);
     controller.start(0.0, q);
   }
@@ -35,7 +35,6 @@ struct Driver {
       for (std::size_t s = 0; s < samples.size(); ++s) samples[s] = {forces[s], t};
     }
     const Eigen::VectorXd& cmd = controller.update(t, 0.001, q, traj, samples);
-    controller.forceClosure().processPending();
     seen_events |= controller.status().events;
     q = cmd;
     return cmd;
@@ -60,7 +59,7 @@ TEST(GraspController, WithoutContactTheCommandIsTheTrajectory) {
 
 TEST(GraspController, OneFingerTouchesFirstAndStopsWhileTheOtherCloses) {
   auto p = tgc_test::gripperParameters();
-  core::GraspController controller(p, tgc_test::gripperUrdf(), false);
+  core::GraspController controller(p, tgc_test::gripperUrdf());
   tgc_test::SpringGripperConfig plant;
   plant.object_center = 0.008;  // closer to the left finger
   const auto trace = tgc_test::runGripperLoop(controller, plant, 8.0);
@@ -238,39 +237,45 @@ TEST(GraspController, NonFiniteJointStateFreezesEverything) {
   EXPECT_EQ(cmd, held);
 }
 
-TEST(GraspController, ChainsWaitInPhaseTwoWhileClosureIsBeingSolved) {
-  auto p = tgc_test::gripperParameters();
-  core::GraspController controller(p, tgc_test::gripperUrdf(), false);
+TEST(GraspController, ChainsEnterPhaseThreeInTheCycleTheContactsBecomeForceClosure) {
+  core::GraspController controller(tgc_test::gripperParameters(), tgc_test::gripperUrdf());
   Eigen::VectorXd q = Eigen::VectorXd::Constant(2, 0.02);
-  std::vector<core::TactileSample> samples{{0.5, 0.001}, {0.5, 0.001}};
+  std::vector<core::TactileSample> samples{{0.5, 0.001}, {0.0, 0.001}};
   controller.start(0.0, q);
-  for (int i = 1; i <= 50; ++i) controller.update(0.001 * i, 0.001, q, q, samples);
-  EXPECT_TRUE(controller.status().closure_pending);
+  controller.update(0.001, 0.001, q, q, samples);
+  // One contact is not force-closure: its chain waits in II, the other follows the trajectory.
+  EXPECT_TRUE(controller.status().events & core::kEventContact);
+  EXPECT_FALSE(controller.status().closure.force_closure);
   EXPECT_EQ(controller.status().joints[0].phase, Phase::kContact);
-  ASSERT_TRUE(controller.forceClosure().processPending());
-  controller.update(0.051, 0.001, q, q, samples);
-  EXPECT_FALSE(controller.status().closure_pending);
-  EXPECT_TRUE(controller.status().closure.force_closure);
-  EXPECT_EQ(controller.status().joints[0].phase, Phase::kForceControl);
+  EXPECT_EQ(controller.status().joints[1].phase, Phase::kTrajectory);
+  samples = {{0.5, 0.002}, {0.5, 0.002}};
+  controller.update(0.002, 0.001, q, q, samples);
+  // The second contact closes the grasp: evaluated and entered in this same cycle.
+  const auto& status = controller.status();
+  EXPECT_TRUE(status.events & core::kEventContact);
+  EXPECT_TRUE(status.events & core::kEventForceClosure);
+  EXPECT_TRUE(status.closure.force_closure);
+  EXPECT_TRUE(status.closure.solved);
+  EXPECT_GT(status.closure.margin, 0.0);
+  EXPECT_EQ(status.joints[0].phase, Phase::kForceControl);
+  EXPECT_EQ(status.joints[1].phase, Phase::kForceControl);
 }
 
-TEST(GraspController, WorkerThreadSolvesClosure) {
-  core::GraspController controller(tgc_test::gripperParameters(), tgc_test::gripperUrdf(), true);
-  Eigen::VectorXd q = Eigen::VectorXd::Constant(2, 0.02);
-  std::vector<core::TactileSample> samples{{0.5, 0.0}, {0.5, 0.0}};
-  controller.start(0.0, q);
-  // Synthetic time advances only with the loop; the worker runs on the wall clock. Bounded
-  // wait: at most 10 s of wall time.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  int i = 0;
-  while (controller.status().joints[0].phase != Phase::kForceControl &&
-         std::chrono::steady_clock::now() < deadline) {
-    samples[0].stamp = samples[1].stamp = 0.001 * i;
-    controller.update(0.001 * i, 0.001, q, q, samples);
-    ++i;
-    std::this_thread::yield();
+TEST(GraspController, GeometricPredicateTakesAtMostEightSensors) {
+  auto p = tgc_test::handParameters();
+  while (p.sensors.size() <= core::ForceClosureSolver::kMaxContacts) {
+    p.sensors.push_back(p.sensors.back());
+    p.sensors.back().name += "_copy" + std::to_string(p.sensors.size());
   }
-  EXPECT_EQ(controller.status().joints[0].phase, Phase::kForceControl);
+  p.closure_predicate = core::ClosurePredicate::kGeometric;
+  try {
+    core::GraspController controller(p, tgc_test::handUrdf());
+    FAIL() << "nine sensors with the geometric predicate were accepted";
+  } catch (const core::InvalidParameters& e) {
+    EXPECT_NE(std::string(e.what()).find("at most 8"), std::string::npos) << e.what();
+  }
+  p.closure_predicate = core::ClosurePredicate::kAllSensors;
+  EXPECT_NO_THROW(core::GraspController(p, tgc_test::handUrdf()));
 }
 
 TEST(GraspController, SubsetPredicateNeedsAWholeSubset) {
@@ -334,10 +339,10 @@ TEST(GraspController, WrongNumberOfSamplesHoldsEveryJoint) {
 TEST(GraspController, InvalidParametersAndUrdfAreRejectedAtConstruction) {
   auto p = tgc_test::gripperParameters();
   p.tuning.ki = -1.0;
-  EXPECT_THROW(core::GraspController(p, tgc_test::gripperUrdf(), false), core::InvalidParameters);
+  EXPECT_THROW(core::GraspController(p, tgc_test::gripperUrdf()), core::InvalidParameters);
   p = tgc_test::gripperParameters();
   p.sensors[0].frame = "no_such_link";
-  EXPECT_THROW(core::GraspController(p, tgc_test::gripperUrdf(), false), core::KinematicsError);
+  EXPECT_THROW(core::GraspController(p, tgc_test::gripperUrdf()), core::KinematicsError);
 }
 
 TEST(GraspController, JointLimitStopsTheIntegralFromWindingUp) {

@@ -101,7 +101,7 @@ TEST(GraspForceLaw, ConvergesWithoutOvershootWhenStiffnessIsMisestimated) {
     tgc_test::SpringGripperConfig plant;
     plant.object_stiffness = 1000.0;
     p.tuning.stiffness = factor * plant.object_stiffness;
-    core::GraspController controller(p, tgc_test::gripperUrdf(), false);
+    core::GraspController controller(p, tgc_test::gripperUrdf());
     const auto trace = tgc_test::runGripperLoop(controller, plant, 20.0);
     const double closure = trace.first_index_of(core::kEventForceClosure);
     ASSERT_GT(closure, 0.0) << "x" << factor;

@@ -335,5 +335,5 @@ TEST(SensorKinematics, StockTiagoConfigurationOnTheStockGripper) {
   EXPECT_DOUBLE_EQ(k.limits(1).upper, 0.045);
   expectJacobianMatchesFiniteDifferences(k, 23, 0.0, 0.045);
   // The whole core accepts it (force closure of the two contacts included).
-  EXPECT_NO_THROW(core::GraspController(p, urdf, /*start_worker=*/false));
+  EXPECT_NO_THROW(core::GraspController(p, urdf));
 }

@@ -79,7 +79,6 @@ LoopTrace runGripperLoop(core::GraspController& controller, const SpringGripperC
     samples[0] = plant.sample(0);
     samples[1] = plant.sample(1);
     const Eigen::VectorXd cmd = controller.update(t, dt, q, traj, samples);
-    controller.forceClosure().processPending();
     plant.step(t, dt, cmd(0), cmd(1));
     const auto& status = controller.status();
     trace.time.push_back(t);

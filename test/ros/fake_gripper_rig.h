@@ -64,7 +64,6 @@ struct Rig {
     hw.read();
     if (topic) forwardSamples();
     controller.update(time, period);
-    controller.solvePendingClosure();
     hw.write(period.toSec());
     time += period;
   }

@@ -71,7 +71,6 @@ TEST(HardwareTactile, GraspsAnOffsetObjectFromTheRobotsSensorsWithoutAllocating)
     tgc_test::startCountingAllocations();
     rig.controller.update(rig.time, rig.period);
     allocations += tgc_test::stopCountingAllocations();
-    rig.controller.solvePendingClosure();
     rig.hw.write(rig.period.toSec());
     rig.time += rig.period;
     const double t = i * 0.001;

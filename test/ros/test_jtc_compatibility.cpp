@@ -134,7 +134,6 @@ struct Side {
     hw.read();
     forwardTactileSamples();
     controller.update(time, period);
-    if constexpr (std::is_same_v<Controller, TestableTactile>) controller.solvePendingClosure();
     hw.write(period.toSec());
     time += period;
   }
@@ -164,7 +163,6 @@ class JtcCompatibility : public ::testing::Test {
       jtc.hw.read();
       tactile.forwardTactileSamples();
       tactile.controller.update(time, period);
-      tactile.controller.solvePendingClosure();
       jtc.controller.update(time, period);
       for (std::size_t j = 0; j < kJoints.size(); ++j) {
         max_difference = std::max(max_difference, std::abs(tactile.command(j) - jtc.command(j)));
@@ -423,7 +421,6 @@ TEST(TactileGoal, AGraspGoalEndsByTheTactileOutcomeWithoutAllocating) {
     tgc_test::startCountingAllocations();
     side.controller.update(time, period);
     allocations += tgc_test::stopCountingAllocations();
-    side.controller.solvePendingClosure();
     side.hw.write(period.toSec());
     time += period;
     if (i % 10 == 0) ros::spinOnce();

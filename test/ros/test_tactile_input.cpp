@@ -54,7 +54,6 @@ TEST(TactileInput, AnInfiniteStampOnTheHardwareInterfaceNeverFreezesASensor) {
     rig.hw.read();
     if (i == 100) rig.hw.corruptStamp(0, std::numeric_limits<double>::infinity());
     rig.controller.update(rig.time, rig.period);
-    rig.controller.solvePendingClosure();
     rig.hw.write(rig.period.toSec());
     rig.time += rig.period;
   }

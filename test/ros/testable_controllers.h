@@ -11,7 +11,6 @@ struct TestableTactile : tactile_grasp_controller::TactileGraspController {
   using tactile_grasp_controller::TactileGraspController::goalCB;
   using tactile_grasp_controller::TactileGraspController::initRequest;
   using tactile_grasp_controller::TactileGraspController::queryStateService;
-  using tactile_grasp_controller::TactileGraspController::solvePendingClosure;
   using tactile_grasp_controller::TactileGraspController::tactileCallback;
   using tactile_grasp_controller::TactileGraspController::trajectoryCommandCB;
 };

@@ -23,8 +23,8 @@ std::vector<double> toList(const Eigen::VectorXd& values) {
 // The controller together with the vectors it needs, so update() takes plain lists.
 class PyGraspController {
  public:
-  PyGraspController(const GraspParameters& parameters, const std::string& urdf, bool start_worker)
-      : controller_(parameters, urdf, start_worker),
+  PyGraspController(const GraspParameters& parameters, const std::string& urdf)
+      : controller_(parameters, urdf),
         q_(static_cast<Eigen::Index>(parameters.joints.size())),
         trajectory_(q_.size()) {}
 
@@ -195,12 +195,13 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("force_closure", &ForceClosureResult::force_closure)
       .def_readonly("surjective", &ForceClosureResult::surjective)
       .def_readonly("rank", &ForceClosureResult::rank)
-      .def_readonly("margin", &ForceClosureResult::margin);
+      .def_readonly("margin", &ForceClosureResult::margin)
+      .def_readonly("solved", &ForceClosureResult::solved)
+      .def_readonly("iterations", &ForceClosureResult::iterations);
   py::class_<GraspStatus>(m, "GraspStatus")
       .def_readonly("sensors", &GraspStatus::sensors)
       .def_readonly("joints", &GraspStatus::joints)
       .def_readonly("closure", &GraspStatus::closure)
-      .def_readonly("closure_pending", &GraspStatus::closure_pending)
       .def_readonly("outcome", &GraspStatus::outcome)
       .def_readonly("unsettled_sensor", &GraspStatus::unsettled_sensor)
       .def_readonly("force_control_time", &GraspStatus::force_control_time)
@@ -208,15 +209,11 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("joint_state_invalid", &GraspStatus::joint_state_invalid);
 
   py::class_<PyGraspController>(m, "GraspController")
-      .def(py::init<const GraspParameters&, const std::string&, bool>(), py::arg("parameters"),
-           py::arg("urdf"), py::arg("start_worker") = false)
+      .def(py::init<const GraspParameters&, const std::string&>(), py::arg("parameters"),
+           py::arg("urdf"))
       .def("start", &PyGraspController::start, py::arg("now"), py::arg("q_measured"))
       .def("update", &PyGraspController::update, py::arg("now"), py::arg("dt"),
            py::arg("q_measured"), py::arg("q_trajectory"), py::arg("samples"))
-      .def(
-          "process_pending_closure",
-          [](PyGraspController& c) { return c.controller().forceClosure().processPending(); },
-          "Solve a pending force-closure request now (simulation: an idle worker).")
       .def(
           "set_tuning",
           [](PyGraspController& c, const ForceControlTuning& t) {

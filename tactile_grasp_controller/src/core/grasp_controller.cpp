@@ -12,10 +12,17 @@ FrictionModel frictionOf(const GraspParameters& p) {
 
 const GraspParameters& checked(const GraspParameters& p) {
   checkParameters(p);
-  if (p.sensors.size() > AsyncForceClosure::kMaxContacts) {
+  if (p.sensors.size() > GraspController::kMaxSensors) {
+    throw InvalidParameters({{"sensors", "at most " +
+                                             std::to_string(GraspController::kMaxSensors) +
+                                             " sensors are supported"}});
+  }
+  if (p.closure_predicate == ClosurePredicate::kGeometric &&
+      p.sensors.size() > ForceClosureSolver::kMaxContacts) {
     throw InvalidParameters(
-        {{"sensors", "at most " + std::to_string(AsyncForceClosure::kMaxContacts) +
-                         " sensors are supported"}});
+        {{"sensors", "closure_predicate geometric takes at most " +
+                         std::to_string(ForceClosureSolver::kMaxContacts) +
+                         " sensors; use all_sensors or closure_subsets for more"}});
   }
   return p;
 }
@@ -31,8 +38,7 @@ void copyFreshness(const ContactStatus& in, SensorStatus& out) {
 
 }  // namespace
 
-GraspController::GraspController(const GraspParameters& parameters, const std::string& urdf_xml,
-                                 bool start_worker)
+GraspController::GraspController(const GraspParameters& parameters, const std::string& urdf_xml)
     : parameters_(checked(parameters)),
       tuning_(parameters.tuning),
       kinematics_(urdf_xml, parameters.base_link, parameters.joints, parameters.sensors),
@@ -77,10 +83,6 @@ GraspController::GraspController(const GraspParameters& parameters, const std::s
   hold_ = command_ = last_command_ = q_measured_ = Eigen::VectorXd::Zero(nj);
   status_.sensors.resize(n);
   status_.joints.resize(nj);
-
-  if (start_worker && parameters_.closure_predicate == ClosurePredicate::kGeometric) {
-    closure_.startWorker();
-  }
 }
 
 void GraspController::setTuning(const ForceControlTuning& tuning) {
@@ -107,8 +109,6 @@ void GraspController::start(double now, const Eigen::VectorXd& q_measured) {
   command_ = q_measured;
   last_command_ = q_measured;
   closure_dirty_ = false;
-  request_mask_ = 0;
-  ++request_id_;  // an answer to a request of an earlier grasp is discarded
   settled_time_ = 0.0;
   for (std::size_t s = 0; s < status_.sensors.size(); ++s) {
     // Freshness is the sensor's, not the grasp's: it carries over.
@@ -118,7 +118,6 @@ void GraspController::start(double now, const Eigen::VectorXd& q_measured) {
   }
   for (auto& j : status_.joints) j = JointStatus{};
   status_.closure = ForceClosureResult{};
-  status_.closure_pending = false;
   status_.outcome = GraspOutcome::kRunning;
   status_.unsettled_sensor = -1;
   status_.force_control_time = 0.0;
@@ -150,7 +149,6 @@ const Eigen::VectorXd& GraspController::update(double now, double dt,
   q_measured_ = q_measured;
 
   detectContacts(now, samples);
-  collectForceClosure();
   // Kinematics only where they are used: force control, a closure request, a back-off. Phase I
   // needs none, which keeps the trajectory-following cycle cheap.
   bool overload = false;
@@ -159,7 +157,7 @@ const Eigen::VectorXd& GraspController::update(double now, double dt,
     kinematics_.update(q_measured_);
     for (std::size_t s = 0; s < detectors_.size(); ++s) normals_.col(s) = kinematics_.normal(s);
   }
-  requestForceClosure();
+  evaluateForceClosure();
   computeCommands(dt, q_trajectory);
   applyEnvelope(dt);
   updateOutcome(dt);
@@ -251,16 +249,15 @@ bool GraspController::predicateHolds(std::uint64_t mask) const {
   return false;
 }
 
-void GraspController::requestForceClosure() {
+// In the cycle in which the contact set changed: the chains that are in contact now enter
+// phase III now if the set is force-closure.
+void GraspController::evaluateForceClosure() {
   if (!closure_dirty_) return;
+  closure_dirty_ = false;
   // Only contacts not yet in phase III can extend the grasp; a set already controlled needs
   // no evaluation.
-  if ((contact_mask_ & ~force_control_mask_) == 0) {
-    closure_dirty_ = false;
-    return;
-  }
+  if ((contact_mask_ & ~force_control_mask_) == 0) return;
   if (parameters_.closure_predicate != ClosurePredicate::kGeometric) {
-    closure_dirty_ = false;
     const bool closure = predicateHolds(contact_mask_);
     status_.closure = ForceClosureResult{closure, closure, closure ? 6 : 0, closure ? 1.0 : 0.0};
     if (closure) enterForceControl(contact_mask_);
@@ -273,28 +270,8 @@ void GraspController::requestForceClosure() {
     contacts_[count].normal = kinematics_.normal(s);
     ++count;
   }
-  if (closure_.submit(contacts_.data(), count, request_id_ + 1)) {
-    ++request_id_;
-    request_mask_ = contact_mask_;
-    closure_dirty_ = false;
-    status_.closure_pending = true;
-  }
-  // Otherwise the worker is busy with an older set; its answer will be discarded and this
-  // set posted on a later cycle.
-}
-
-void GraspController::collectForceClosure() {
-  ForceClosureResult result;
-  std::uint64_t id = 0;
-  if (!closure_.poll(result, id)) return;
-  if (id != request_id_) return;  // an answer to an older request
-  status_.closure_pending = false;
-  if (request_mask_ != contact_mask_) {
-    closure_dirty_ = contact_mask_ != 0;  // the contacts changed meanwhile: ask again
-    return;
-  }
-  status_.closure = result;
-  if (result.force_closure) enterForceControl(request_mask_);
+  status_.closure = closure_.evaluate(contacts_.data(), count);
+  if (status_.closure.force_closure) enterForceControl(contact_mask_);
 }
 
 void GraspController::enterForceControl(std::uint64_t mask) {

@@ -29,7 +29,7 @@ void TactileGraspController::publishGraspState(const ros::Time& now) {
   }
   msg.force_closure = status.closure.force_closure;
   msg.closure_margin = status.closure.margin;
-  msg.closure_pending = status.closure_pending;
+  msg.closure_pending = false;  // kept for the layout: closure is solved in the cycle
   msg.outcome = static_cast<std::uint8_t>(status.outcome);
   msg.events = events_since_publish_;
   events_since_publish_ = 0;

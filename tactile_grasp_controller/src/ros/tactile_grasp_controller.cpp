@@ -61,11 +61,11 @@ bool TactileGraspController::init(hardware_interface::PositionJointInterface* hw
     if (parameters_.joints.size() > kMaxJoints) {
       throw std::invalid_argument("at most " + std::to_string(kMaxJoints) + " joints");
     }
-    // false: nothing solves force closure but solvePendingClosure(), for tests on synthetic
-    // time that must not depend on a wall-clock thread.
-    bool closure_worker = true;
-    controller_nh.param("force_closure_worker", closure_worker, true);
-    core_ = std::make_unique<core::GraspController>(parameters_, urdf, closure_worker);
+    if (controller_nh.hasParam("force_closure_worker")) {
+      ROS_WARN_STREAM_NAMED(name, "'force_closure_worker' is ignored: force closure is solved "
+                                  "in the control cycle");
+    }
+    core_ = std::make_unique<core::GraspController>(parameters_, urdf);
     planning_kinematics_ = std::make_unique<core::SensorKinematics>(
         urdf, parameters_.base_link, parameters_.joints, parameters_.sensors);
   } catch (const std::exception& e) {

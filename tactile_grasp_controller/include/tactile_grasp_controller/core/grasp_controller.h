@@ -26,7 +26,8 @@
 // its chain at its last command; a non-finite joint position freezes every joint.
 //
 // Real time: update() and every setter marked so allocate nothing, lock nothing and log
-// nothing. Force closure with the geometric predicate is solved by AsyncForceClosure.
+// nothing. Force closure with the geometric predicate is solved in the cycle in which the
+// contact set changes (ForceClosureSolver, a bounded simplex on preallocated storage).
 #pragma once
 
 #include <Eigen/Core>
@@ -35,7 +36,7 @@
 #include <string>
 #include <vector>
 
-#include "tactile_grasp_controller/core/async_force_closure.h"
+#include "tactile_grasp_controller/core/force_closure.h"
 #include "tactile_grasp_controller/core/contact_detector.h"
 #include "tactile_grasp_controller/core/grasp_force_law.h"
 #include "tactile_grasp_controller/core/parameters.h"
@@ -85,8 +86,7 @@ struct JointStatus {
 struct GraspStatus {
   std::vector<SensorStatus> sensors;
   std::vector<JointStatus> joints;
-  ForceClosureResult closure;    // of the last evaluation
-  bool closure_pending = false;  // an evaluation is in flight; the chains wait in II
+  ForceClosureResult closure;  // of the last evaluation
   GraspOutcome outcome = GraspOutcome::kRunning;
   int unsettled_sensor = -1;        // kNotSettled: the sensor with the largest |error|
   double force_control_time = 0.0;  // s since this grasp first entered phase III
@@ -96,12 +96,13 @@ struct GraspStatus {
 
 class GraspController {
  public:
+  // At most this many sensors; the geometric predicate takes at most
+  // ForceClosureSolver::kMaxContacts.
+  static constexpr std::size_t kMaxSensors = 32;
+
   // Non-real-time. Validates the parameters (InvalidParameters) and builds the sensor chains
-  // from the URDF (KinematicsError). With the geometric predicate, starts the force-closure
-  // worker thread unless `start_worker` is false, in which case the owner must call
-  // forceClosure().processPending() (deterministic tests).
-  GraspController(const GraspParameters& parameters, const std::string& urdf_xml,
-                  bool start_worker = true);
+  // from the URDF (KinematicsError).
+  GraspController(const GraspParameters& parameters, const std::string& urdf_xml);
 
   // Real-time. Begins a grasp: every joint in phase I, detectors and integrals reset.
   void start(double now, const Eigen::VectorXd& q_measured);
@@ -128,12 +129,10 @@ class GraspController {
   const GraspParameters& parameters() const { return parameters_; }
   const ForceControlTuning& tuning() const { return tuning_; }
   const SensorKinematics& kinematics() const { return kinematics_; }
-  AsyncForceClosure& forceClosure() { return closure_; }
 
  private:
   void detectContacts(double now, const std::vector<TactileSample>& samples);
-  void requestForceClosure();
-  void collectForceClosure();
+  void evaluateForceClosure();
   bool predicateHolds(std::uint64_t mask) const;
   void enterForceControl(std::uint64_t mask);
   void breakForceClosure();
@@ -146,7 +145,7 @@ class GraspController {
   GraspParameters parameters_;
   ForceControlTuning tuning_;
   SensorKinematics kinematics_;
-  AsyncForceClosure closure_;
+  ForceClosureSolver closure_;
   GraspForceLaw law_;
   std::vector<ContactDetector> detectors_;
   std::vector<std::vector<int>> joint_sensors_;  // sensors whose chain contains the joint
@@ -158,7 +157,7 @@ class GraspController {
   std::vector<std::uint8_t> active_sensor_, integrate_;
   Eigen::VectorXd forces_, goals_;
   Eigen::MatrixXd normals_;
-  std::array<Contact, AsyncForceClosure::kMaxContacts> contacts_{};
+  std::array<Contact, ForceClosureSolver::kMaxContacts> contacts_{};
 
   // Per joint.
   std::vector<std::uint8_t> active_joint_, rejoining_;
@@ -167,8 +166,6 @@ class GraspController {
 
   // Force closure bookkeeping.
   bool closure_dirty_ = false;  // the contact set changed since the last request
-  std::uint64_t request_id_ = 0;
-  std::uint64_t request_mask_ = 0;
   double settled_time_ = 0.0;
   bool started_ = false;
 

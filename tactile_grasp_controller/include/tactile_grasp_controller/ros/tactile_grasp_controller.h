@@ -58,7 +58,6 @@
 #include "tactile_grasp_controller/SetTargetForce.h"
 #include "tactile_grasp_controller/TactileForces.h"
 #include "tactile_grasp_controller/TactileGraspConfig.h"
-#include "tactile_grasp_controller/core/async_force_closure.h"
 #include "tactile_grasp_controller/core/grasp_controller.h"
 #include "tactile_grasp_controller/core/latest_value.h"
 #include "tactile_grasp_controller/ros/tactile_sensor_interface.h"
@@ -70,7 +69,7 @@ using JointTrajectoryControllerBase = joint_trajectory_controller::JointTrajecto
 
 class TactileGraspController : public JointTrajectoryControllerBase {
  public:
-  static constexpr std::size_t kMaxSensors = core::AsyncForceClosure::kMaxContacts;
+  static constexpr std::size_t kMaxSensors = core::GraspController::kMaxSensors;
   static constexpr std::size_t kMaxJoints = 32;
   using SampleArray = std::array<core::TactileSample, kMaxSensors>;
   using ForceArray = std::array<double, kMaxSensors>;
@@ -94,9 +93,6 @@ class TactileGraspController : public JointTrajectoryControllerBase {
                                std::string* error_string = nullptr) override;
   void cancelCB(GoalHandle gh) override;
   void tactileCallback(const TactileForces::ConstPtr& msg);  // protected: the tests call it
-  // Non-real-time. With `force_closure_worker: false`, solves a pending force-closure request
-  // in the caller's thread (deterministic tests); returns whether there was one.
-  bool solvePendingClosure() { return core_->forceClosure().processPending(); }
   // JTC's, with the RobotHW kept for init(): the tactile sensors may live there.
   bool initRequest(hardware_interface::RobotHW* robot_hw, ros::NodeHandle& root_nh,
                    ros::NodeHandle& controller_nh, ClaimedResources& claimed_resources) override;

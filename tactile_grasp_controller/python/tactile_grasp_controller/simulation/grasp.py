@@ -135,7 +135,7 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
     controller = None
     if tactile:
         urdf = resources.gripper_urdf().read_text()
-        controller = _core.GraspController(make_parameters(setup), urdf, start_worker=False)
+        controller = _core.GraspController(make_parameters(setup), urdf)
         controller.start(0.0, [plant.position(0), plant.position(1)])
 
     n = round(setup.duration / CONTROL_DT)
@@ -180,7 +180,6 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
                 controller.set_goal_force(1, goal)
                 current_goal = goal
             cmd = controller.update(t, CONTROL_DT, q, [traj, traj], samples)
-            controller.process_pending_closure()
             status = controller.status
             for f in range(2):
                 s = status.sensors[f]

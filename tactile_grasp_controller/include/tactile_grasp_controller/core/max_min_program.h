@@ -1,0 +1,104 @@
+// The largest lower bound of a set of affine functions: maximise t over (z, t) subject to
+//   t <= b_i + a_i^T z   for every row i,   z free.
+// This is the linear programme behind force closure (t is the margin, the rows are the friction
+// cone's faces in the null space of the grasp matrix). It always has the feasible start z = 0,
+// t = min b_i, so no phase I is needed; it is bounded when one row is constant (a_i = 0).
+//
+// Solved by the primal simplex in inequality form (the active-set view: a basis is a set of
+// dim(z) + 1 rows held as equalities) on storage sized once by the constructor: solve()
+// allocates nothing, locks nothing and runs at most kMaxIterations pivots, so it may run in
+// the control cycle. Pricing is Dantzig's rule with Harris' ratio test; after a run of
+// degenerate pivots it switches to Bland's rule, which cannot cycle.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/LU>
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace tactile_grasp_controller::core {
+
+class MaxMinProgram {
+ public:
+  enum class Status : std::uint8_t {
+    kOptimal,
+    kIterationLimit,     // kMaxIterations pivots without proof of optimality
+    kNumericalFailure,   // a vanishing pivot or an unbounded direction (no constant row)
+    kInvalid,            // sizes beyond the capacity, or non-finite data
+  };
+  struct Solution {
+    Status status = Status::kInvalid;
+    double value = 0.0;  // t at the optimum (meaningful only for kOptimal)
+    int iterations = 0;  // pivots
+  };
+
+  static constexpr int kMaxIterations = 1000;
+  // z's dimension is bounded at compile time so that the basis (q x q, q = variables + 1)
+  // lives inside the object: Eigen resizes such matrices without touching the heap.
+  static constexpr int kMaxVariables = 31;
+
+  // Non-real-time: reserves the row storage for up to `max_rows` rows.
+  explicit MaxMinProgram(int max_rows);
+
+  // Real-time from here on. Sets the size of the next problem and returns its storage:
+  // rows() x variables() coefficients a_i (row i is a_i^T) and the offsets b_i. False (and
+  // nothing changed) when the sizes exceed the capacity.
+  bool resize(int rows, int variables);
+  // Row-major: the rows are written and read one by one.
+  using RowMajorMatrix =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  Eigen::Block<RowMajorMatrix> coefficients() { return a_.topLeftCorner(rows_, variables_); }
+  Eigen::VectorBlock<Eigen::VectorXd> offsets() { return b_.head(rows_); }
+  int rows() const { return rows_; }
+  int variables() const { return variables_; }
+
+  Solution solve();
+  // The maximiser z of the last kOptimal solve.
+  auto argmax() const { return y_.head(variables_); }
+
+ private:
+  // A basis slot holds a row index (>= 0), or ~j for the artificial bound "z_j = 0" of the
+  // start, which may leave in either direction and never comes back.
+  static bool artificial(int slot_entry) { return slot_entry < 0; }
+
+  void start();
+  // The slot to leave the basis, or -1 when the multipliers prove optimality.
+  int chooseLeaving(bool bland) const;
+  // The row to enter along direction s_ (g_ = rows' rates along s_), or -1 if none blocks.
+  int chooseEntering(bool bland) const;
+  void pivot(int slot, int row, double step);
+  // Recomputes the inverse of the basis, the point and the slacks from scratch (LU).
+  bool refactor();
+  // At a candidate optimum: the slacks recomputed from the data, and the basis equations and
+  // multipliers checked against them, without refactoring.
+  bool verified();
+
+  static constexpr int kMaxBasis = kMaxVariables + 1;
+  using BasisMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
+                                    kMaxBasis, kMaxBasis>;
+  using BasisVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxBasis, 1>;
+
+  int max_rows_;
+  int rows_ = 0, variables_ = 0;
+  RowMajorMatrix a_;   // max_rows x kMaxVariables, used through its top-left block
+  Eigen::VectorXd b_;  // max_rows
+
+  // Per row, max_rows long, used through their heads.
+  Eigen::VectorXd slack_;  // b_i + a_i^T z - t >= 0 at the current vertex
+  Eigen::VectorXd rate_;   // the slack's rate of decrease along the direction
+  std::vector<std::uint8_t> in_basis_;
+
+  // The basis, q = variables + 1 (the last coordinate is t).
+  BasisVector y_;          // the current vertex (z, t)
+  BasisVector direction_;  // s
+  BasisVector row_times_inverse_;  // w = (row entering)^T B^-1
+  BasisVector column_;     // u = B^-1 e_slot
+  BasisVector basis_rhs_;
+  BasisMatrix inverse_;    // B^-1
+  BasisMatrix basis_matrix_;
+  Eigen::PartialPivLU<BasisMatrix> lu_;
+  std::array<int, kMaxBasis> basis_{};
+};
+
+}  // namespace tactile_grasp_controller::core
