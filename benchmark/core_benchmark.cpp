@@ -8,10 +8,10 @@
 #include <cmath>
 #include <random>
 
+#include "clp_force_closure.h"
 #include "tactile_grasp_controller/core/force_closure.h"
 #include "tactile_grasp_controller/core/grasp_controller.h"
 #include "tactile_grasp_controller/core/gripper_plant.h"
-#include "clp_force_closure.h"
 #include "test_support.h"
 
 using namespace tactile_grasp_controller::core;
@@ -113,9 +113,9 @@ void BM_ForceClosureRandomSets(benchmark::State& state) {
   state.counters["worst_pivots"] = worst;
   state.counters["mean_pivots"] = pivots / evaluations;
   state.counters["closure_share"] = closures / evaluations;
-  state.counters["us_per_set"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * sets.size() * 1e-6,
-      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["us_per_set"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * sets.size() * 1e-6,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_ForceClosureRandomSets)->Arg(5)->Arg(8)->Unit(benchmark::kMillisecond);
 

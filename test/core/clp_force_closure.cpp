@@ -116,8 +116,8 @@ ForceClosureResult clpForceClosure(const std::vector<Contact>& contacts,
   // status 3), at margins far below the optimum (0.053 for 0.105 on one set of eight contacts).
   // And each of its two simplex methods alone stops short of the optimum on some degenerate
   // sets (the primal 0.317 for 0.365 on eight coplanar contacts, the dual 0 for 3.6e-8 with
-  // mu = 1e-7). Both solve, and the better proven optimum is the answer: each is a feasible
-  // point, so the larger is never further from the optimum.
+  // mu = 1e-7). Both solve, and the better proven optimum at a feasible point is the answer:
+  // the larger is never further from the optimum.
   auto solve = [&](bool dual, double& value) {
     ClpSimplex solver;
     solver.setLogLevel(0);
@@ -126,9 +126,8 @@ ForceClosureResult clpForceClosure(const std::vector<Contact>& contacts,
       solver.setDualTolerance(1e-10);
       solver.scaling(0);
     }
-    solver.loadProblem(cols, rows, starts.data(), indices.data(), values.data(),
-                       col_lower.data(), col_upper.data(), objective.data(), lower.data(),
-                       upper.data());
+    solver.loadProblem(cols, rows, starts.data(), indices.data(), values.data(), col_lower.data(),
+                       col_upper.data(), objective.data(), lower.data(), upper.data());
     solver.setOptimizationDirection(-1.0);  // maximise
     if (dual) {
       solver.dual();
@@ -136,7 +135,15 @@ ForceClosureResult clpForceClosure(const std::vector<Contact>& contacts,
       solver.primal();
     }
     if (solver.isProvenOptimal() && (!oracle || solver.secondaryStatus() == 0)) {
-      value = solver.getColSolution()[d];
+      // As the oracle, only a feasible point counts: CLP's dual simplex has claimed optima
+      // whose point violates a row by 4e-6.
+      const Eigen::Map<const Eigen::VectorXd> x(solver.getColSolution(), cols);
+      const Eigen::VectorXd activity = a * x;
+      if (oracle &&
+          ((activity - lower).minCoeff() < -1e-9 || (activity - upper).maxCoeff() > 1e-9)) {
+        return -1;
+      }
+      value = x(d);
       return 1;  // optimal
     }
     return solver.isProvenPrimalInfeasible() ? 0 : -1;  // infeasible, or nothing proven

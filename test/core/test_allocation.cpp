@@ -4,10 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
-#include <array>
 #include <new>
 #include <random>
 

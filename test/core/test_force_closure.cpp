@@ -146,8 +146,16 @@ TEST(ForceClosure, FewerThanThreeConeEdgesAreRejected) {
 namespace {
 
 // The contact-set families of the oracle comparison.
-enum class Family { kRandom, kAroundCentroid, kCoplanar, kAntipodal, kVanishingFriction,
-                    kDuplicated, kRankDeficient, kCount };
+enum class Family {
+  kRandom,
+  kAroundCentroid,
+  kCoplanar,
+  kAntipodal,
+  kVanishingFriction,
+  kDuplicated,
+  kRankDeficient,
+  kCount
+};
 
 struct Case {
   std::vector<Contact> contacts;
@@ -181,7 +189,8 @@ Case randomCase(std::mt19937& rng, Family family) {
     centroid /= static_cast<double>(c.contacts.size());
     for (auto& contact : c.contacts) {
       const Eigen::Vector3d inward = centroid - contact.position;
-      if (inward.norm() > 1e-12) contact.normal = (inward.normalized() + jitter * unit()).normalized();
+      if (inward.norm() > 1e-12)
+        contact.normal = (inward.normalized() + jitter * unit()).normalized();
     }
   };
   switch (family) {
@@ -253,7 +262,8 @@ void checkInternalForce(const Case& c, const Force& f, double margin) {
   for (const auto& contact : c.contacts) centroid += contact.position;
   centroid /= n;
   double size = 0.0;
-  for (const auto& contact : c.contacts) size = std::max(size, (contact.position - centroid).norm());
+  for (const auto& contact : c.contacts)
+    size = std::max(size, (contact.position - centroid).norm());
   size = size > 1e-9 ? size : 1.0;
   const int m = c.friction.cone_edges;
   const double mu = c.friction.mu * std::cos(M_PI / m), mu_torsion = c.friction.mu_torsion / size;
@@ -265,7 +275,8 @@ void checkInternalForce(const Case& c, const Force& f, double margin) {
       const double t = 2.0 * M_PI * j / m;
       least = std::min(least, mu * fz - std::cos(t) * fx - std::sin(t) * fy);
     }
-    if (k == 4) least = std::min({least, mu_torsion * fz - f(k * i + 3), mu_torsion * fz + f(k * i + 3)});
+    if (k == 4)
+      least = std::min({least, mu_torsion * fz - f(k * i + 3), mu_torsion * fz + f(k * i + 3)});
     least = std::min(least, fz);
   }
   EXPECT_NEAR(sum_z, n, 1e-9);
@@ -296,8 +307,8 @@ TEST(ForceClosure, AgreesWithClpOnTenThousandRandomAndDegenerateContactSets) {
         << "trial " << trial << ": margins " << ours.margin << " and " << clp.margin;
     ASSERT_NEAR(ours.margin, clp.margin, 1e-9) << "trial " << trial;
     // For the record, how the former production settings (CLP's primal simplex, defaults) fare.
-    const auto former = tgc_test::clpForceClosure(c.contacts, c.friction,
-                                                  tgc_test::ClpSettings::kAsTheWorkerRanIt);
+    const auto former =
+        tgc_test::clpForceClosure(c.contacts, c.friction, tgc_test::ClpSettings::kAsTheWorkerRanIt);
     former_wrong_closure += former.force_closure != ours.force_closure ? 1 : 0;
     former_low_margin += former.margin < ours.margin - 1e-6 ? 1 : 0;
     ++cases[trial % families];
@@ -315,6 +326,8 @@ TEST(ForceClosure, AgreesWithClpOnTenThousandRandomAndDegenerateContactSets) {
   EXPECT_EQ(closures[static_cast<int>(Family::kRankDeficient)], 0);
   EXPECT_LT(worst_iterations, core::MaxMinProgram::kMaxIterations);
   std::printf("worst case: %d pivots\n", worst_iterations);
-  std::printf("CLP's primal simplex with its defaults: closure wrong in %d sets, margin low by "
-              "more than 1e-6 in %d\n", former_wrong_closure, former_low_margin);
+  std::printf(
+      "CLP's primal simplex with its defaults: closure wrong in %d sets, margin low by "
+      "more than 1e-6 in %d\n",
+      former_wrong_closure, former_low_margin);
 }

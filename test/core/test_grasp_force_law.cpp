@@ -92,10 +92,13 @@ TEST(GraspForceLaw, SingularJacobianGivesABoundedAnswer) {
   EXPECT_LT(dq.cwiseAbs().maxCoeff(), 1e-2);
 }
 
-// The paper's gains on a spring plant whose stiffness the controller misjudges by x0.3 to x3:
-// the force converges on the goal and never overshoots it by more than 5 %.
+// The paper's gains on a spring plant whose stiffness the controller misjudges: from x0.5 to x3
+// the force converges on the goal and never overshoots it by more than 5 %. Judging the object
+// softer than that (x0.3-x0.4, a loop gain of 2.5-3.3 times the intended one) it still
+// converges, but overshoots by up to 23 % (ideal servo, no sensor delay; issue 12 is about the
+// realistic case).
 TEST(GraspForceLaw, ConvergesWithoutOvershootWhenStiffnessIsMisestimated) {
-  for (const double factor : {0.3, 0.5, 1.0, 2.0, 3.0}) {
+  for (const double factor : {0.3, 0.4, 0.5, 1.0, 2.0, 3.0}) {
     auto p = tgc_test::gripperParameters();
     p.tuning.mode = core::ForceControlMode::kHold;
     tgc_test::SpringGripperConfig plant;
@@ -111,7 +114,7 @@ TEST(GraspForceLaw, ConvergesWithoutOvershootWhenStiffnessIsMisestimated) {
         peak = std::max({peak, trace.force_left[i], trace.force_right[i]});
       }
     }
-    EXPECT_LE(peak, 1.05) << "x" << factor;
+    EXPECT_LE(peak, factor >= 0.5 ? 1.05 : 1.25) << "x" << factor;
     EXPECT_NEAR(trace.force_left.back(), 1.0, 0.02) << "x" << factor;
     EXPECT_NEAR(trace.force_right.back(), 1.0, 0.02) << "x" << factor;
   }

@@ -1,7 +1,7 @@
 // MaxMinProgram against known optima and against COIN-OR CLP on random and degenerate
-// programmes: the same optimum within 1e-9.
-#include <coin/ClpSimplex.hpp>
+// programmes: the same optimum within 1e-9, at a point checked feasible.
 #include <gtest/gtest.h>
+#include <coin/ClpSimplex.hpp>
 
 #include <Eigen/Core>
 #include <limits>
@@ -35,30 +35,44 @@ double clpMaxMin(const Eigen::MatrixXd& a, const Eigen::VectorXd& b) {
   std::vector<double> col_lower(cols, -COIN_DBL_MAX), col_upper(cols, COIN_DBL_MAX);
   std::vector<double> objective(cols, 0.0), row_lower(rows, -COIN_DBL_MAX);
   objective[vars] = 1.0;
-  ClpSimplex solver;
-  solver.setLogLevel(0);
-  // As an oracle, CLP needs three changes from its defaults. Its tolerances (1e-7) would let
-  // its optimum be off by more than the 1e-9 it is held to. Its scaling ends some of these
-  // programmes "optimal" with dual infeasibilities left in the unscaled problem (secondary
-  // status 3), at margins far below the optimum (0.053 for 0.105 on one set of eight contacts).
-  // And its primal simplex alone stops short on others.
-  solver.setPrimalTolerance(1e-10);
-  solver.setDualTolerance(1e-10);
-  solver.scaling(0);
-  solver.loadProblem(cols, rows, starts.data(), indices.data(), values.data(), col_lower.data(),
-                     col_upper.data(), objective.data(), row_lower.data(), b.data());
-  solver.setOptimizationDirection(-1.0);
-  solver.dual();
-  solver.primal();  // from the dual's basis: a check that it is optimal
-  if (!solver.isProvenOptimal() || solver.secondaryStatus() != 0) return std::numeric_limits<double>::quiet_NaN();
-  return solver.getColSolution()[vars];
+  // CLP as an oracle, as in clp_force_closure.cpp: tight tolerances, no scaling, and the better
+  // feasible answer of its primal and dual simplex (each alone stops short of the optimum on
+  // some of these).
+  double best = std::numeric_limits<double>::quiet_NaN();
+  for (const bool dual : {false, true}) {
+    ClpSimplex solver;
+    solver.setLogLevel(0);
+    solver.setPrimalTolerance(1e-10);
+    solver.setDualTolerance(1e-10);
+    solver.scaling(0);
+    solver.loadProblem(cols, rows, starts.data(), indices.data(), values.data(), col_lower.data(),
+                       col_upper.data(), objective.data(), row_lower.data(), b.data());
+    solver.setOptimizationDirection(-1.0);
+    if (dual) {
+      solver.dual();
+    } else {
+      solver.primal();
+    }
+    if (solver.isProvenOptimal() && solver.secondaryStatus() == 0) {
+      const double value = solver.getColSolution()[vars];
+      // Only a feasible point counts: CLP's dual simplex has claimed optima whose point
+      // violates a row by 4e-6.
+      Eigen::VectorXd z(vars);
+      for (int j = 0; j < vars; ++j) z(j) = solver.getColSolution()[j];
+      if (((b + a * z).array() - value).minCoeff() < -1e-9) continue;
+      best = std::isnan(best) ? value : std::max(best, value);
+    }
+  }
+  return best;
 }
 
+// A dense programme: the basis is A itself, row i is 1 * a_i.
 MaxMinProgram::Solution solve(MaxMinProgram& program, const Eigen::MatrixXd& a,
                               const Eigen::VectorXd& b) {
-  EXPECT_TRUE(program.resize(static_cast<int>(a.rows()), static_cast<int>(a.cols())));
-  program.coefficients() = a;
-  program.offsets() = b;
+  const int rows = static_cast<int>(a.rows());
+  EXPECT_TRUE(program.resize(rows, static_cast<int>(a.cols()), rows));
+  program.basis() = a;
+  for (int i = 0; i < rows; ++i) EXPECT_TRUE(program.setRow(i, b(i), {{i, 1.0}}));
   return program.solve();
 }
 
@@ -66,7 +80,7 @@ MaxMinProgram::Solution solve(MaxMinProgram& program, const Eigen::MatrixXd& a,
 
 TEST(MaxMinProgram, FindsTheLargestLowerBoundOfTwoLines) {
   // t <= z, t <= 2 - z, t <= 5: the lines cross at z = 1, t = 1.
-  MaxMinProgram program(8);
+  MaxMinProgram program(8, 8);
   Eigen::MatrixXd a(3, 1);
   a << 1, -1, 0;
   Eigen::VectorXd b(3);
@@ -78,7 +92,7 @@ TEST(MaxMinProgram, FindsTheLargestLowerBoundOfTwoLines) {
 }
 
 TEST(MaxMinProgram, WithoutVariablesTheAnswerIsTheSmallestOffset) {
-  MaxMinProgram program(8);
+  MaxMinProgram program(8, 8);
   Eigen::MatrixXd a(3, 0);
   Eigen::VectorXd b(3);
   b << 3, -2, 7;
@@ -88,7 +102,7 @@ TEST(MaxMinProgram, WithoutVariablesTheAnswerIsTheSmallestOffset) {
 }
 
 TEST(MaxMinProgram, UnboundedWithoutAConstantRowIsAFailureNotAnAnswer) {
-  MaxMinProgram program(8);
+  MaxMinProgram program(8, 8);
   Eigen::MatrixXd a(2, 1);
   a << 1, 2;  // both rows grow with z
   Eigen::VectorXd b = Eigen::VectorXd::Zero(2);
@@ -96,24 +110,40 @@ TEST(MaxMinProgram, UnboundedWithoutAConstantRowIsAFailureNotAnAnswer) {
 }
 
 TEST(MaxMinProgram, RejectsSizesBeyondItsCapacityAndNonFiniteData) {
-  MaxMinProgram program(4);
-  EXPECT_FALSE(program.resize(5, 2));
-  EXPECT_FALSE(program.resize(0, 2));
-  EXPECT_FALSE(program.resize(3, MaxMinProgram::kMaxVariables + 1));
-  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2, 1);
-  Eigen::VectorXd b(2);
-  b << 1.0, std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(solve(program, a, b).status, Status::kInvalid);
-  b(1) = 1.0;
-  a(0, 0) = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(solve(program, a, b).status, Status::kInvalid);
+  MaxMinProgram program(4, 4);
+  EXPECT_FALSE(program.resize(5, 2, 4));
+  EXPECT_FALSE(program.resize(0, 2, 4));
+  EXPECT_FALSE(program.resize(3, MaxMinProgram::kMaxVariables + 1, 4));
+  EXPECT_FALSE(program.resize(3, 2, 5));
+  ASSERT_TRUE(program.resize(3, 2, 2));
+  EXPECT_FALSE(program.setRow(0, 0.0, {{0, 1.0}, {1, 1.0}, {0, 1.0}, {1, 1.0}}));  // 4 terms
+  EXPECT_EQ(program.solve().status, Status::kInvalid);
+  ASSERT_TRUE(program.resize(3, 2, 2));
+  EXPECT_FALSE(program.setRow(0, 0.0, {{2, 1.0}}));  // no basis row 2
+  EXPECT_FALSE(program.setRow(3, 0.0, {}));          // no row 3
+  EXPECT_EQ(program.solve().status, Status::kInvalid);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_TRUE(program.resize(2, 1, 1));
+  program.basis()(0, 0) = 1.0;
+  EXPECT_FALSE(program.setRow(0, nan, {{0, 1.0}}));  // a NaN offset
+  EXPECT_TRUE(program.setRow(1, 1.0, {}));
+  EXPECT_EQ(program.solve().status, Status::kInvalid);
+  ASSERT_TRUE(program.resize(2, 1, 1));
+  EXPECT_FALSE(program.setRow(0, 0.0, {{0, nan}}));  // a NaN coefficient
+  EXPECT_TRUE(program.setRow(1, 1.0, {}));
+  EXPECT_EQ(program.solve().status, Status::kInvalid);
+  ASSERT_TRUE(program.resize(2, 1, 1));
+  program.basis()(0, 0) = std::numeric_limits<double>::infinity();  // an infinite basis
+  EXPECT_TRUE(program.setRow(0, 0.0, {{0, 1.0}}));
+  EXPECT_TRUE(program.setRow(1, 1.0, {}));
+  EXPECT_EQ(program.solve().status, Status::kInvalid);
 }
 
 TEST(MaxMinProgram, AgreesWithClpOnRandomAndDegenerateProgrammes) {
   std::mt19937 rng(20261214);
   std::normal_distribution<double> normal(0.0, 1.0);
   std::uniform_int_distribution<int> variables_of(1, MaxMinProgram::kMaxVariables);
-  MaxMinProgram program(200);
+  MaxMinProgram program(200, 200);
   int worst_iterations = 0;
   int degenerate = 0;
   for (int trial = 0; trial < 3000; ++trial) {
@@ -155,12 +185,61 @@ TEST(MaxMinProgram, AgreesWithClpOnRandomAndDegenerateProgrammes) {
     ASSERT_FALSE(std::isnan(reference)) << "trial " << trial;
     ASSERT_NEAR(solution.value, reference, 1e-9) << "trial " << trial;
     // The maximiser is feasible and attains the value.
-    const Eigen::VectorXd slack =
-        (b + a * program.argmax()).array() - solution.value;
+    const Eigen::VectorXd slack = (b + a * program.argmax()).array() - solution.value;
     ASSERT_GE(slack.minCoeff(), -1e-9) << "trial " << trial;
     worst_iterations = std::max(worst_iterations, solution.iterations);
   }
   EXPECT_GT(degenerate, 0);
   EXPECT_LT(worst_iterations, MaxMinProgram::kMaxIterations);
   std::printf("worst case: %d pivots\n", worst_iterations);
+}
+
+TEST(MaxMinProgram, FactoredRowsAgreeWithClpOnTheDenseProgramme) {
+  // Many rows over a few basis rows, each a combination of up to three of them, as force
+  // closure builds them; CLP solves the same programme written out densely.
+  std::mt19937 rng(57);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  MaxMinProgram program(120, 32);
+  for (int trial = 0; trial < 1000; ++trial) {
+    const int vars = std::uniform_int_distribution<int>(1, 25)(rng);
+    const int basis_rows = vars + std::uniform_int_distribution<int>(1, 7)(rng);
+    const int rows = std::uniform_int_distribution<int>(vars + 2, 120)(rng);
+    ASSERT_TRUE(program.resize(rows, vars, basis_rows));
+    Eigen::MatrixXd p(basis_rows, vars);
+    for (int i = 0; i < basis_rows; ++i) {
+      for (int j = 0; j < vars; ++j) p(i, j) = normal(rng);
+    }
+    program.basis() = p;
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(rows, vars);
+    Eigen::VectorXd b(rows);
+    std::uniform_int_distribution<int> basis_row(0, basis_rows - 1);
+    for (int i = 0; i + 1 < rows; ++i) {
+      const MaxMinProgram::Term t0{basis_row(rng), normal(rng)}, t1{basis_row(rng), normal(rng)},
+          t2{basis_row(rng), normal(rng)};
+      b(i) = normal(rng);
+      switch (i % 3) {
+        case 0:
+          ASSERT_TRUE(program.setRow(i, b(i), {t0}));
+          a.row(i) = t0.coefficient * p.row(t0.basis_row);
+          break;
+        case 1:
+          ASSERT_TRUE(program.setRow(i, b(i), {t0, t1}));
+          a.row(i) = t0.coefficient * p.row(t0.basis_row) + t1.coefficient * p.row(t1.basis_row);
+          break;
+        default:
+          ASSERT_TRUE(program.setRow(i, b(i), {t0, t1, t2}));
+          a.row(i) = t0.coefficient * p.row(t0.basis_row) + t1.coefficient * p.row(t1.basis_row) +
+                     t2.coefficient * p.row(t2.basis_row);
+      }
+    }
+    b(rows - 1) = 3.0;
+    ASSERT_TRUE(program.setRow(rows - 1, b(rows - 1), {}));
+    const auto solution = program.solve();
+    const double reference = clpMaxMin(a, b);
+    ASSERT_EQ(solution.status, Status::kOptimal) << "trial " << trial;
+    ASSERT_FALSE(std::isnan(reference)) << "trial " << trial;
+    const Eigen::VectorXd slack = (b + a * program.argmax()).array() - solution.value;
+    ASSERT_GE(slack.minCoeff(), -1e-9) << "trial " << trial;
+    ASSERT_NEAR(solution.value, reference, 1e-9) << "trial " << trial;
+  }
 }

@@ -9,7 +9,7 @@ namespace tactile_grasp_controller::core {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kRankThreshold = 1e-9;    // relative to the largest singular value of G
+constexpr double kRankThreshold = 1e-9;  // relative to the largest singular value of G
 constexpr double kClosureThreshold = 1e-9;
 
 // Contact frame axes: z along the normal, x and y any orthonormal completion.
@@ -79,7 +79,8 @@ Eigen::MatrixXd graspMatrix(const std::vector<Contact>& contacts, ContactModel m
 ForceClosureSolver::ForceClosureSolver(const FrictionModel& friction)
     : friction_(friction),
       qr_(kMaxForces, 7),
-      program_(static_cast<int>(kMaxContacts) * (std::max(friction.cone_edges, 0) + 3) + 1) {
+      program_(static_cast<int>(kMaxContacts) * (std::max(friction.cone_edges, 0) + 3) + 1,
+               kMaxForces) {
   if (friction.cone_edges < 3) {
     throw std::invalid_argument("force closure needs at least 3 friction cone edges");
   }
@@ -90,8 +91,7 @@ ForceClosureSolver::ForceClosureSolver(const FrictionModel& friction)
   }
 }
 
-const ForceClosureResult& ForceClosureSolver::evaluate(const Contact* contacts,
-                                                       std::size_t count) {
+const ForceClosureResult& ForceClosureSolver::evaluate(const Contact* contacts, std::size_t count) {
   result_ = ForceClosureResult{};
   force_size_ = 0;
   if (count == 0) return result_;
@@ -116,9 +116,8 @@ const ForceClosureResult& ForceClosureSolver::evaluate(const Contact* contacts,
   // QR is column by column, so G^T's R is the top-left block of E^T's). Below 7 forces G cannot
   // have a null space with sum f_z = n, and Eigen's QR of a wide matrix would allocate.
   auto rank = [](const auto& sigma) {
-    const double cutoff =
-        std::max(sigma.size() > 0 ? sigma(0) * kRankThreshold : 0.0,
-                 std::numeric_limits<double>::min());
+    const double cutoff = std::max(sigma.size() > 0 ? sigma(0) * kRankThreshold : 0.0,
+                                   std::numeric_limits<double>::min());
     int r = 0;
     for (Eigen::Index i = 0; i < sigma.size(); ++i) r += sigma(i) > cutoff ? 1 : 0;
     return r;
@@ -148,45 +147,38 @@ const ForceClosureResult& ForceClosureSolver::evaluate(const Contact* contacts,
   q_.resize(forces, forces);
   q_ = qr_.householderQ();
   const int variables = forces - 7;
-  null_basis_t_ = q_.middleCols(7, variables).transpose();
   particular_ = q_.col(6) * (n / r66);
   const int m = friction_.cone_edges;
   const int rows = n * (m + 1 + (k == 4 ? 2 : 0)) + 1;
-  if (!program_.resize(rows, variables)) {
+  if (!program_.resize(rows, variables, forces)) {
     result_.solved = false;
     return result_;
   }
-  auto a = program_.coefficients();
-  auto b = program_.offsets();
-  const auto& basis_t = null_basis_t_;
-
-  // Each row: the slack of one cone face, torsion bound or normal force, as b_i + a_i^T z.
+  // The programme's basis rows are N's rows, one per force component; each row of the
+  // programme is the slack of one cone face, torsion bound or normal force, b_i + a_i^T z, with
+  // a_i a combination of at most three of them.
+  program_.basis() = q_.middleCols(7, variables);
   const double size = graspSize(contacts, count, centroidOf(contacts, count));
   const double mu_inscribed = friction_.mu * std::cos(kPi / m);
   const double mu_torsion = friction_.mu_torsion / size;  // f_tau is scaled by the size in G
+  const auto& f0 = particular_;
   int row = 0;
   for (int i = 0; i < n; ++i) {
     const int fx = k * i, fy = fx + 1, fz = fx + 2, ftau = fx + 3;
     for (int j = 0; j < m; ++j) {
       const double c = edge_cos_[j], s = edge_sin_[j];
-      b(row) = mu_inscribed * particular_(fz) - c * particular_(fx) - s * particular_(fy);
-      a.row(row) = (mu_inscribed * basis_t.col(fz) - c * basis_t.col(fx) - s * basis_t.col(fy))
-                       .transpose();
-      ++row;
+      program_.setRow(row++, mu_inscribed * f0(fz) - c * f0(fx) - s * f0(fy),
+                      {{fz, mu_inscribed}, {fx, -c}, {fy, -s}});
     }
     if (k == 4) {
       for (const double sign : {1.0, -1.0}) {
-        b(row) = mu_torsion * particular_(fz) - sign * particular_(ftau);
-        a.row(row) = (mu_torsion * basis_t.col(fz) - sign * basis_t.col(ftau)).transpose();
-        ++row;
+        program_.setRow(row++, mu_torsion * f0(fz) - sign * f0(ftau),
+                        {{fz, mu_torsion}, {ftau, -sign}});
       }
     }
-    b(row) = particular_(fz);
-    a.row(row) = basis_t.col(fz).transpose();
-    ++row;
+    program_.setRow(row++, f0(fz), {{fz, 1.0}});
   }
-  b(row) = 1.0;  // d <= 1: bounded even when every cone constraint is slack
-  a.row(row).setZero();
+  program_.setRow(row, 1.0, {});  // d <= 1: bounded even when every cone constraint is slack
 
   const MaxMinProgram::Solution solution = program_.solve();
   result_.iterations = solution.iterations;

@@ -13,8 +13,7 @@ FrictionModel frictionOf(const GraspParameters& p) {
 const GraspParameters& checked(const GraspParameters& p) {
   checkParameters(p);
   if (p.sensors.size() > GraspController::kMaxSensors) {
-    throw InvalidParameters({{"sensors", "at most " +
-                                             std::to_string(GraspController::kMaxSensors) +
+    throw InvalidParameters({{"sensors", "at most " + std::to_string(GraspController::kMaxSensors) +
                                              " sensors are supported"}});
   }
   if (p.closure_predicate == ClosurePredicate::kGeometric &&

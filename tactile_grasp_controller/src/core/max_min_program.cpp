@@ -18,20 +18,127 @@ constexpr int kRefactorPeriod = 40;  // pivots between fresh LU factorisations o
 
 }  // namespace
 
-MaxMinProgram::MaxMinProgram(int max_rows)
+MaxMinProgram::MaxMinProgram(int max_rows, int max_basis_rows)
     : max_rows_(std::max(max_rows, 1)),
-      a_(RowMajorMatrix::Zero(max_rows_, kMaxVariables)),
+      max_basis_rows_(std::max(max_basis_rows, 1)),
+      p_(RowMajorMatrix::Zero(max_basis_rows_, kMaxVariables)),
       b_(Eigen::VectorXd::Zero(max_rows_)),
+      term_row_(max_rows_),
+      term_coefficient_(max_rows_),
+      basis_values_(Eigen::VectorXd::Zero(max_basis_rows_ + 1)),
       slack_(Eigen::VectorXd::Zero(max_rows_)),
       rate_(Eigen::VectorXd::Zero(max_rows_)),
       in_basis_(max_rows_, 0),
+      candidate_(max_rows_, 0),
       lu_(kMaxBasis) {}
 
-bool MaxMinProgram::resize(int rows, int variables) {
-  if (rows < 1 || rows > max_rows_ || variables < 0 || variables > kMaxVariables) return false;
+bool MaxMinProgram::resize(int rows, int variables, int basis_rows) {
+  if (rows < 1 || rows > max_rows_ || variables < 0 || variables > kMaxVariables ||
+      basis_rows < 0 || basis_rows > max_basis_rows_) {
+    return false;
+  }
   rows_ = rows;
   variables_ = variables;
+  basis_rows_ = basis_rows;
+  invalid_row_ = false;
+  for (int i = 0; i < rows_; ++i) {
+    term_row_[i].fill(basis_rows_);
+    term_coefficient_[i].fill(0.0);
+  }
+  b_.head(rows_).setZero();
   return true;
+}
+
+bool MaxMinProgram::setRow(int i, double offset, std::initializer_list<Term> terms) {
+  if (i < 0 || i >= rows_) return false;
+  term_row_[i].fill(basis_rows_);
+  term_coefficient_[i].fill(0.0);
+  bool valid = std::isfinite(offset) && terms.size() <= kMaxTerms;
+  int count = 0;
+  for (const Term& term : terms) {
+    if (!valid) break;
+    valid = term.basis_row >= 0 && term.basis_row < basis_rows_ && std::isfinite(term.coefficient);
+    if (!valid) break;
+    term_row_[i][count] = term.basis_row;
+    term_coefficient_[i][count] = term.coefficient;
+    ++count;
+  }
+  if (!valid) {
+    invalid_row_ = true;
+    term_row_[i].fill(basis_rows_);
+    term_coefficient_[i].fill(0.0);
+    b_(i) = -std::numeric_limits<double>::infinity();
+    return false;
+  }
+  b_(i) = offset;
+  return true;
+}
+
+template <typename Out>
+void MaxMinProgram::rowCoefficients(int row, Out&& out) const {
+  out.setZero();
+  for (int k = 0; k < kMaxTerms; ++k) {
+    if (term_coefficient_[row][k] == 0.0) continue;
+    out += term_coefficient_[row][k] * p_.row(term_row_[row][k]).head(variables_).transpose();
+  }
+}
+
+// v = P x for the first `variables_` entries of x, as dot products: for these sizes (tens of
+// rows and columns) Eigen's general matrix-vector kernel costs more than the arithmetic.
+template <typename Vector>
+void MaxMinProgram::basisTimes(const Vector& x) {
+  const auto head = x.head(variables_);
+  for (int r = 0; r < basis_rows_; ++r) {
+    basis_values_(r) = p_.row(r).head(variables_).dot(head.transpose());
+  }
+  basis_values_(basis_rows_) = 0.0;  // what unused terms point at
+}
+
+int MaxMinProgram::computeRatesAndBlock(bool bland) {
+  // g_i = s_t - a_i^T s_z through v = P s_z, and with it the first pass of Harris' ratio test:
+  // the largest step that oversteps no blocking row by more than the tolerance, kept as a
+  // fraction (no division in the loop). Then, among the rows that block within it, the steepest
+  // (a well-conditioned basis), or under Bland's rule the first.
+  basisTimes(direction_);
+  const double threshold = kPivotTolerance * std::max(1.0, direction_.cwiseAbs().maxCoeff());
+  const double* v = basis_values_.data();
+  const double* slack = slack_.data();
+  const std::uint8_t* in_basis = in_basis_.data();
+  const double s_t = direction_(variables_);
+  double bound_num = 1.0, bound_den = 0.0;  // +infinity
+  int candidates = 0;
+  for (int i = 0; i < rows_; ++i) {
+    const int* index = term_row_[i].data();
+    const double* c = term_coefficient_[i].data();
+    const double rate = s_t - (c[0] * v[index[0]] + c[1] * v[index[1]] + c[2] * v[index[2]]);
+    rate_(i) = rate;
+    if (in_basis[i] || rate <= threshold) continue;
+    candidate_[candidates++] = i;
+    const double num = std::max(slack[i], 0.0) + kHarrisTolerance;
+    if (bound_den == 0.0 || num * bound_den < bound_num * rate) {
+      bound_num = num;
+      bound_den = rate;
+    }
+  }
+  int best = -1;
+  for (int c = 0; c < candidates; ++c) {
+    const int i = candidate_[c];
+    if (std::max(slack[i], 0.0) * bound_den > bound_num * rate_(i)) continue;
+    if (bland) return i;
+    if (best < 0 || rate_(i) > rate_(best)) best = i;
+  }
+  return best;
+}
+
+void MaxMinProgram::computeSlacks() {
+  basisTimes(y_);
+  const double* v = basis_values_.data();
+  const double t = y_(variables_);
+  for (int i = 0; i < rows_; ++i) {
+    const int* index = term_row_[i].data();
+    const double* c = term_coefficient_[i].data();
+    slack_(i) = b_(i) - t + (c[0] * v[index[0]] + c[1] * v[index[1]] + c[2] * v[index[2]]);
+  }
 }
 
 void MaxMinProgram::start() {
@@ -49,7 +156,7 @@ void MaxMinProgram::start() {
   in_basis_[first] = 1;
   // B = [I 0; -a_first^T 1], so B^-1 = [I 0; a_first^T 1].
   inverse_.setIdentity(q, q);
-  inverse_.row(variables_).head(variables_) = a_.row(first).head(variables_);
+  rowCoefficients(first, inverse_.row(variables_).head(variables_).transpose());
 }
 
 int MaxMinProgram::chooseLeaving(bool bland) const {
@@ -73,36 +180,6 @@ int MaxMinProgram::chooseLeaving(bool bland) const {
   return best;
 }
 
-int MaxMinProgram::chooseEntering(bool bland) const {
-  const double threshold =
-      kPivotTolerance * std::max(1.0, direction_.cwiseAbs().maxCoeff());
-  const double* slack = slack_.data();
-  const double* rate = rate_.data();
-  const std::uint8_t* in_basis = in_basis_.data();
-  // Harris: the largest step that oversteps no blocking row by more than the tolerance, kept
-  // as a fraction (no division in the loop)...
-  double bound_num = 1.0, bound_den = 0.0;  // +infinity
-  for (int i = 0; i < rows_; ++i) {
-    if (in_basis[i] || rate[i] <= threshold) continue;
-    const double num = std::max(slack[i], 0.0) + kHarrisTolerance;
-    if (num * bound_den < bound_num * rate[i] || bound_den == 0.0) {
-      bound_num = num;
-      bound_den = rate[i];
-    }
-  }
-  if (bound_den == 0.0) return -1;
-  // ...then, among the rows that block within it, the steepest (a well-conditioned basis), or
-  // under Bland's rule the first.
-  int best = -1;
-  for (int i = 0; i < rows_; ++i) {
-    if (in_basis[i] || rate[i] <= threshold) continue;
-    if (std::max(slack[i], 0.0) * bound_den > bound_num * rate[i]) continue;
-    if (bland) return i;
-    if (best < 0 || rate[i] > rate[best]) best = i;
-  }
-  return best;
-}
-
 void MaxMinProgram::pivot(int slot, int row, double step) {
   const int q = variables_ + 1;
   y_.head(q) += step * direction_.head(q);
@@ -112,9 +189,11 @@ void MaxMinProgram::pivot(int slot, int row, double step) {
   // w = (-a_row^T, 1) B^-1; the product form of the inverse with `row` in `slot`.
   // (Products are accumulated straight into their destinations: an expression around a
   // product would be evaluated into a heap temporary.)
-  row_times_inverse_ = inverse_.row(variables_).transpose();
-  row_times_inverse_.transpose().noalias() -=
-      a_.row(row).head(variables_) * inverse_.topRows(variables_);
+  rowCoefficients(row, column_.head(variables_));
+  for (int k = 0; k < q; ++k) {
+    row_times_inverse_(k) =
+        inverse_(variables_, k) - column_.head(variables_).dot(inverse_.col(k).head(variables_));
+  }
   const double p = row_times_inverse_(slot);
   column_ = inverse_.col(slot);
   row_times_inverse_ /= p;
@@ -135,7 +214,8 @@ bool MaxMinProgram::refactor() {
       basis_matrix_(k, ~entry) = 1.0;
       basis_rhs_(k) = 0.0;
     } else {
-      basis_matrix_.row(k).head(variables_) = -a_.row(entry).head(variables_);
+      rowCoefficients(entry, basis_matrix_.row(k).head(variables_).transpose());
+      basis_matrix_.row(k).head(variables_) *= -1.0;
       basis_matrix_(k, variables_) = 1.0;
       basis_rhs_(k) = b_(entry);
     }
@@ -144,10 +224,7 @@ bool MaxMinProgram::refactor() {
   if (!(lu_.rcond() > kMinReciprocalCondition)) return false;
   inverse_ = lu_.inverse();
   y_ = lu_.solve(basis_rhs_);
-  const auto z = y_.head(variables_);
-  slack_.head(rows_).noalias() = a_.topLeftCorner(rows_, variables_) * z;
-  slack_.head(rows_) += b_.head(rows_);
-  slack_.head(rows_).array() -= y_(variables_);
+  computeSlacks();
   for (int k = 0; k < q; ++k) {
     if (!artificial(basis_[k])) slack_(basis_[k]) = 0.0;
   }
@@ -156,10 +233,7 @@ bool MaxMinProgram::refactor() {
 
 bool MaxMinProgram::verified() {
   const int q = variables_ + 1;
-  const auto z = y_.head(variables_);
-  slack_.head(rows_).noalias() = a_.topLeftCorner(rows_, variables_) * z;
-  slack_.head(rows_) += b_.head(rows_);
-  slack_.head(rows_).array() -= y_(variables_);
+  computeSlacks();
   // B^T lambda = e_t, accumulated row by row of B into direction_ (free at this point).
   direction_.setZero();
   for (int k = 0; k < q; ++k) {
@@ -170,7 +244,12 @@ bool MaxMinProgram::verified() {
       direction_(~entry) += lambda;
     } else {
       if (std::abs(slack_(entry)) > kResidualTolerance) return false;
-      direction_.head(variables_) -= lambda * a_.row(entry).head(variables_).transpose();
+      for (int j = 0; j < kMaxTerms; ++j) {
+        const double c = term_coefficient_[entry][j];
+        if (c == 0.0) continue;
+        direction_.head(variables_) -=
+            (lambda * c) * p_.row(term_row_[entry][j]).head(variables_).transpose();
+      }
       direction_(variables_) += lambda;
     }
   }
@@ -181,9 +260,7 @@ bool MaxMinProgram::verified() {
 MaxMinProgram::Solution MaxMinProgram::solve() {
   Solution solution;
   if (rows_ < 1) return solution;
-  if (!a_.topLeftCorner(rows_, variables_).allFinite() || !b_.head(rows_).allFinite()) {
-    return solution;
-  }
+  if (invalid_row_ || !p_.topLeftCorner(basis_rows_, variables_).allFinite()) return solution;
   const int q = variables_ + 1;
   // Within the compile-time capacity: no heap.
   y_.resize(q);
@@ -221,10 +298,7 @@ MaxMinProgram::Solution MaxMinProgram::solve() {
     const double lambda = inverse_(variables_, slot);
     const double sigma = artificial(basis_[slot]) && lambda > 0.0 ? -1.0 : 1.0;
     direction_.head(q) = -sigma * inverse_.col(slot);
-    rate_.head(rows_).setConstant(direction_(variables_));
-    rate_.head(rows_).noalias() -= a_.topLeftCorner(rows_, variables_) * direction_.head(variables_);
-
-    const int row = chooseEntering(bland);
+    const int row = computeRatesAndBlock(bland);
     if (row < 0) {
       solution.status = Status::kNumericalFailure;  // unbounded: no constant row
       return solution;

@@ -62,8 +62,9 @@ bool TactileGraspController::init(hardware_interface::PositionJointInterface* hw
       throw std::invalid_argument("at most " + std::to_string(kMaxJoints) + " joints");
     }
     if (controller_nh.hasParam("force_closure_worker")) {
-      ROS_WARN_STREAM_NAMED(name, "'force_closure_worker' is ignored: force closure is solved "
-                                  "in the control cycle");
+      ROS_WARN_STREAM_NAMED(name,
+                            "'force_closure_worker' is ignored: force closure is solved "
+                            "in the control cycle");
     }
     core_ = std::make_unique<core::GraspController>(parameters_, urdf);
     planning_kinematics_ = std::make_unique<core::SensorKinematics>(

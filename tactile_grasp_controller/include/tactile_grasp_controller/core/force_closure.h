@@ -83,12 +83,7 @@ class ForceClosureSolver {
   Eigen::JacobiSVD<Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::ColMajor, 6, 6>> svd_small_;
   Eigen::Matrix<double, 6, 6> r_;
   Eigen::JacobiSVD<Eigen::Matrix<double, 6, 6>> svd_;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxForces, kMaxForces>
-      q_;
-  // N^T, so that the rows of N (one per force component) are contiguous columns.
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxForces - 7,
-                kMaxForces>
-      null_basis_t_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxForces, kMaxForces> q_;
   Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxForces, 1> particular_;
   Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxForces, 1> force_;
   Eigen::Index force_size_ = 0;

@@ -36,8 +36,8 @@
 #include <string>
 #include <vector>
 
-#include "tactile_grasp_controller/core/force_closure.h"
 #include "tactile_grasp_controller/core/contact_detector.h"
+#include "tactile_grasp_controller/core/force_closure.h"
 #include "tactile_grasp_controller/core/grasp_force_law.h"
 #include "tactile_grasp_controller/core/parameters.h"
 #include "tactile_grasp_controller/core/sensor_kinematics.h"

@@ -1,8 +1,13 @@
 // The largest lower bound of a set of affine functions: maximise t over (z, t) subject to
 //   t <= b_i + a_i^T z   for every row i,   z free.
 // This is the linear programme behind force closure (t is the margin, the rows are the friction
-// cone's faces in the null space of the grasp matrix). It always has the feasible start z = 0,
+// cones' faces in the null space of the grasp matrix). It always has the feasible start z = 0,
 // t = min b_i, so no phase I is needed; it is bounded when one row is constant (a_i = 0).
+//
+// The rows are given factored, a_i^T = sum_k c_ik p_(j_ik)^T: a few (at most kMaxTerms) rows of
+// a dense basis P. Force closure has many rows (cone faces) over few basis rows (force
+// components), so a step's rates cost one product with P instead of one with every row; a
+// dense A is the case P = A, a_i = 1 * p_i.
 //
 // Solved by the primal simplex in inequality form (the active-set view: a basis is a set of
 // dim(z) + 1 rows held as equalities) on storage sized once by the constructor: solve()
@@ -15,6 +20,7 @@
 #include <Eigen/LU>
 #include <array>
 #include <cstdint>
+#include <initializer_list>
 #include <vector>
 
 namespace tactile_grasp_controller::core {
@@ -23,9 +29,9 @@ class MaxMinProgram {
  public:
   enum class Status : std::uint8_t {
     kOptimal,
-    kIterationLimit,     // kMaxIterations pivots without proof of optimality
-    kNumericalFailure,   // a vanishing pivot or an unbounded direction (no constant row)
-    kInvalid,            // sizes beyond the capacity, or non-finite data
+    kIterationLimit,    // kMaxIterations pivots without proof of optimality
+    kNumericalFailure,  // a vanishing pivot or an unbounded direction (no constant row)
+    kInvalid,           // sizes beyond the capacity, or non-finite data
   };
   struct Solution {
     Status status = Status::kInvalid;
@@ -38,18 +44,26 @@ class MaxMinProgram {
   // lives inside the object: Eigen resizes such matrices without touching the heap.
   static constexpr int kMaxVariables = 31;
 
-  // Non-real-time: reserves the row storage for up to `max_rows` rows.
-  explicit MaxMinProgram(int max_rows);
+  static constexpr int kMaxTerms = 3;
+  struct Term {
+    int basis_row;
+    double coefficient;
+  };
 
-  // Real-time from here on. Sets the size of the next problem and returns its storage:
-  // rows() x variables() coefficients a_i (row i is a_i^T) and the offsets b_i. False (and
-  // nothing changed) when the sizes exceed the capacity.
-  bool resize(int rows, int variables);
-  // Row-major: the rows are written and read one by one.
-  using RowMajorMatrix =
-      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  Eigen::Block<RowMajorMatrix> coefficients() { return a_.topLeftCorner(rows_, variables_); }
-  Eigen::VectorBlock<Eigen::VectorXd> offsets() { return b_.head(rows_); }
+  // Non-real-time: reserves the storage for up to `max_rows` rows over up to `max_basis_rows`
+  // basis rows.
+  MaxMinProgram(int max_rows, int max_basis_rows);
+
+  // Real-time from here on. Sets the size of the next problem. False (and nothing changed)
+  // when the sizes exceed the capacity.
+  bool resize(int rows, int variables, int basis_rows);
+  // P, basis_rows x variables (row-major: rows are written and read one by one).
+  using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  Eigen::Block<RowMajorMatrix> basis() { return p_.topLeftCorner(basis_rows_, variables_); }
+  // Row i: t <= offset + sum of the terms' coefficient * p_(basis_row)^T z. False for more
+  // than kMaxTerms terms, a basis row out of range or a non-finite number (the row is then
+  // left constant at -infinity, so that solve() reports kInvalid).
+  bool setRow(int i, double offset, std::initializer_list<Term> terms);
   int rows() const { return rows_; }
   int variables() const { return variables_; }
 
@@ -65,9 +79,17 @@ class MaxMinProgram {
   void start();
   // The slot to leave the basis, or -1 when the multipliers prove optimality.
   int chooseLeaving(bool bland) const;
-  // The row to enter along direction s_ (g_ = rows' rates along s_), or -1 if none blocks.
-  int chooseEntering(bool bland) const;
+  // The rates of every row's slack along direction_ (into rate_), and the row to enter along
+  // it, or -1 if none blocks.
+  int computeRatesAndBlock(bool bland);
   void pivot(int slot, int row, double step);
+  // a_row^T into `out` (variables long).
+  template <typename Out>
+  void rowCoefficients(int row, Out&& out) const;
+  // The slacks at y_, from the data (into slack_).
+  void computeSlacks();
+  template <typename Vector>
+  void basisTimes(const Vector& x);
   // Recomputes the inverse of the basis, the point and the slacks from scratch (LU).
   bool refactor();
   // At a candidate optimum: the slacks recomputed from the data, and the basis equations and
@@ -75,27 +97,34 @@ class MaxMinProgram {
   bool verified();
 
   static constexpr int kMaxBasis = kMaxVariables + 1;
-  using BasisMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
-                                    kMaxBasis, kMaxBasis>;
+  using BasisMatrix =
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxBasis, kMaxBasis>;
   using BasisVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxBasis, 1>;
 
-  int max_rows_;
-  int rows_ = 0, variables_ = 0;
-  RowMajorMatrix a_;   // max_rows x kMaxVariables, used through its top-left block
+  int max_rows_, max_basis_rows_;
+  int rows_ = 0, variables_ = 0, basis_rows_ = 0;
+  RowMajorMatrix p_;   // max_basis_rows x kMaxVariables, used through its top-left block
   Eigen::VectorXd b_;  // max_rows
+  // Every row has exactly kMaxTerms terms (unused ones point at the zero entry
+  // basis_values_(basis_rows_) with coefficient 0): a branch-free inner loop.
+  std::vector<std::array<int, kMaxTerms>> term_row_;             // max_rows
+  std::vector<std::array<double, kMaxTerms>> term_coefficient_;  // max_rows
+  bool invalid_row_ = false;
+  Eigen::VectorXd basis_values_;  // max_basis_rows + 1: P z or P s, then a 0
 
   // Per row, max_rows long, used through their heads.
   Eigen::VectorXd slack_;  // b_i + a_i^T z - t >= 0 at the current vertex
   Eigen::VectorXd rate_;   // the slack's rate of decrease along the direction
   std::vector<std::uint8_t> in_basis_;
+  std::vector<int> candidate_;  // rows that may block the current step
 
   // The basis, q = variables + 1 (the last coordinate is t).
-  BasisVector y_;          // the current vertex (z, t)
-  BasisVector direction_;  // s
+  BasisVector y_;                  // the current vertex (z, t)
+  BasisVector direction_;          // s
   BasisVector row_times_inverse_;  // w = (row entering)^T B^-1
-  BasisVector column_;     // u = B^-1 e_slot
+  BasisVector column_;             // u = B^-1 e_slot
   BasisVector basis_rhs_;
-  BasisMatrix inverse_;    // B^-1
+  BasisMatrix inverse_;  // B^-1
   BasisMatrix basis_matrix_;
   Eigen::PartialPivLU<BasisMatrix> lu_;
   std::array<int, kMaxBasis> basis_{};
