@@ -18,8 +18,13 @@ find_path(KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
-# COIN-OR CLP: the tests' and the benchmark's oracle of the real-time force-closure solver.
-pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
+# COIN-OR CLP: the tests' oracle of the real-time force-closure solver (required with testing)
+# and the benchmark's "before" figure; the library does not use it.
+if(CATKIN_ENABLE_TESTING)
+  pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
+else()
+  pkg_check_modules(CLP QUIET IMPORTED_TARGET clp)
+endif()
 
 # The ros_control stack is optional: Debian does not package it. Without it, everything but
 # the plugin builds and the test summary says that the plugin tests were skipped.
@@ -194,7 +199,7 @@ set_target_properties(_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tactile_grasp_controller/python/tactile_grasp_controller)
 
 # ---- Benchmarks ---------------------------------------------------------------------------
-if(benchmark_FOUND)
+if(benchmark_FOUND AND CLP_FOUND)
   add_executable(core_benchmark benchmark/core_benchmark.cpp test/core/test_support.cpp
     test/core/spring_plant.cpp test/core/clp_force_closure.cpp)
   target_include_directories(core_benchmark PRIVATE test/core)

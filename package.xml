@@ -21,7 +21,7 @@
   <depend>std_msgs</depend>
   <depend>dynamic_reconfigure</depend>
 
-  <!-- The core library (no ROS): Eigen, KDL from the URDF, urdfdom, yaml-cpp, Clp -->
+  <!-- The core library (no ROS): Eigen, KDL from the URDF, urdfdom, yaml-cpp -->
   <depend>eigen</depend>
   <build_depend>liborocos-kdl-dev</build_depend>
   <build_export_depend>liborocos-kdl-dev</build_export_depend>
@@ -29,7 +29,8 @@
   <depend>kdl_parser</depend>
   <depend>liburdfdom-dev</depend>
   <depend>yaml-cpp</depend>
-  <depend>coinor-libclp-dev</depend>
+  <!-- COIN-OR CLP: the tests' oracle of the in-loop force-closure solver -->
+  <test_depend>coinor-libclp-dev</test_depend>
   <!-- The Python bindings of the core (tactile_grasp_controller._core) -->
   <build_depend>pybind11-dev</build_depend>
   <build_depend>python3-dev</build_depend>

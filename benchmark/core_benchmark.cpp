@@ -4,6 +4,7 @@
 // README.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <random>
@@ -78,8 +79,8 @@ void BM_ForceClosure(benchmark::State& state) {
 }
 BENCHMARK(BM_ForceClosure)->Arg(2)->Arg(3)->Arg(5)->Arg(8)->Unit(benchmark::kMicrosecond);
 
-// Random contact sets (positions in a 6 cm cube, normals towards the centroid plus noise, about
-// half of them force-closure): the mean over 1,000 sets per iteration, per set.
+// Random contact sets (positions in a 6 cm ball, normals towards the centroid plus noise, most
+// of them force-closure): the median, p99 and largest time of one evaluation over the sets.
 void BM_ForceClosureRandomSets(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   std::mt19937 rng(7);
@@ -99,23 +100,29 @@ void BM_ForceClosureRandomSets(benchmark::State& state) {
   ForceClosureSolver solver{FrictionModel{}};
   int worst = 0;
   double pivots = 0.0, closures = 0.0;
+  std::vector<double> times;  // us per set, for the median and the tail over the sets
   for (auto _ : state) {
     for (const auto& set : sets) {
+      const auto begin = std::chrono::steady_clock::now();
       const auto& result = solver.evaluate(set.data(), set.size());
+      benchmark::DoNotOptimize(result);
+      times.push_back(
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - begin)
+              .count());
       worst = std::max(worst, result.iterations);
       pivots += result.iterations;
       closures += result.force_closure ? 1.0 : 0.0;
-      benchmark::DoNotOptimize(result);
     }
   }
+  std::sort(times.begin(), times.end());
+  state.counters["median_us"] = times[times.size() / 2];
+  state.counters["p99_us"] = times[times.size() * 99 / 100];
+  state.counters["max_us"] = times.back();
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(sets.size()));
   const double evaluations = static_cast<double>(state.iterations()) * sets.size();
   state.counters["worst_pivots"] = worst;
   state.counters["mean_pivots"] = pivots / evaluations;
   state.counters["closure_share"] = closures / evaluations;
-  state.counters["us_per_set"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * sets.size() * 1e-6,
-                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_ForceClosureRandomSets)->Arg(5)->Arg(8)->Unit(benchmark::kMillisecond);
 

@@ -19,6 +19,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
+#include <string>
 #include <vector>
 
 #include "tactile_grasp_controller/ros/fake_gripper_hw.h"
@@ -155,6 +157,13 @@ void runCycles(benchmark::State& state, const char* ns) {
     state.SetIterationTime(seconds);
     samples.push_back(seconds * 1e6);
   }
+  // TGC_BENCH_DUMP=prefix: every cycle's time (us), in order, for finding what the slow cycles
+  // have in common (their period, their phase within the sample and publishing periods).
+  if (const char* prefix = std::getenv("TGC_BENCH_DUMP")) {
+    std::ofstream out(std::string(prefix) + ns + "_" + std::to_string(state.range(0)) + ".txt",
+                      std::ios::app);
+    for (const double us : samples) out << us << "\n";
+  }
   reportTail(state, samples);
 }
 
@@ -178,6 +187,45 @@ void BM_BusyWait(benchmark::State& state) {
   }
   reportTail(state, samples);
 }
+// The second control: a cycle that reads and writes `bytes` of its own memory (one cache line
+// each, in a shuffled order, so that nothing is prefetched) and nothing else. It is as long as
+// the plugin's cycle and touches memory as the plugin does; its tail is what this machine adds
+// to such a cycle, whatever the code. (On a virtual machine an exit to the host can empty the
+// caches, which a busy wait does not notice.)
+void BM_MemoryWalk(benchmark::State& state) {
+  const auto lines = static_cast<std::size_t>(state.range(0)) / 64;
+  struct alignas(64) Line {
+    std::size_t next;
+    double value;
+  };
+  std::vector<Line> memory(lines);
+  std::vector<std::size_t> order(lines);
+  for (std::size_t i = 0; i < lines; ++i) order[i] = i;
+  std::uint64_t seed = 12345;
+  for (std::size_t i = lines - 1; i > 0; --i) {  // a fixed shuffle (xorshift)
+    seed ^= seed << 13, seed ^= seed >> 7, seed ^= seed << 17;
+    std::swap(order[i], order[seed % (i + 1)]);
+  }
+  for (std::size_t i = 0; i < lines; ++i) memory[order[i]].next = order[(i + 1) % lines];
+  const RealTimeSection real_time;
+  std::vector<double> samples;
+  samples.reserve(static_cast<std::size_t>(state.max_iterations));
+  std::size_t at = order[0];
+  for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
+    for (std::size_t i = 0; i < lines; ++i) {
+      memory[at].value += 1.0;
+      at = memory[at].next;
+    }
+    const auto stop = std::chrono::steady_clock::now();
+    const double seconds = std::chrono::duration<double>(stop - start).count();
+    state.SetIterationTime(seconds);
+    samples.push_back(seconds * 1e6);
+  }
+  benchmark::DoNotOptimize(memory.data());
+  reportTail(state, samples);
+}
+
 void BM_PluginUpdate(benchmark::State& state) {
   runCycles<TestableTactile>(state, "tactile_controller");
 }
@@ -187,6 +235,13 @@ void BM_PluginUpdate(benchmark::State& state) {
 BENCHMARK(BM_BusyWait)
     ->Arg(200)
     ->Arg(500)
+    ->UseManualTime()
+    ->Iterations(100000)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MemoryWalk)
+    ->Arg(12288)  // about as long as the plugin's phase-III cycle
     ->UseManualTime()
     ->Iterations(100000)
     ->Repetitions(5)

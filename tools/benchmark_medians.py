@@ -1,8 +1,8 @@
 """Medians over processes of Google Benchmark's per-process median rows (stdin).
 
 Each input line is a `..._median` row of benchmark/plugin_benchmark.cpp with the counters
-p50_us, p99_us, p999_us and max_us; the output is one row per case: the median over the
-processes that ran it, and their range.
+p50_us, p99_us, p999_us and max_us (each the median over the process's repetitions); the
+output is one row per case: the median over the processes that ran it, and their range.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import re
 import statistics
 import sys
 
-COUNTER = re.compile(r"(p50_us|p99_us|p999_us)=([0-9.]+)(k?)")
+COUNTER = re.compile(r"(p50_us|p99_us|p999_us|max_us)=([0-9.]+)(k?)")
 
 
 def parse(lines) -> dict[str, list[dict[str, float]]]:
@@ -26,13 +26,17 @@ def parse(lines) -> dict[str, list[dict[str, float]]]:
 
 
 def table(rows: dict[str, list[dict[str, float]]]) -> str:
-    out = [f"{'case (us: median over processes [range])':34} {'p50':>20} {'p99':>20} {'p99.9':>20}"]
+    keys = ("p50_us", "p99_us", "p999_us", "max_us")
+    header = "".join(f" {k:>22}" for k in ("p50", "p99", "p99.9", "max"))
+    out = [f"{'case (us: median over processes [range])':34}{header}"]
     for name, runs in rows.items():
         cells = []
-        for key in ("p50_us", "p99_us", "p999_us"):
-            xs = [r[key] for r in runs]
-            cells.append(f"{statistics.median(xs):.2f} [{min(xs):.2f}-{max(xs):.2f}]")
-        out.append(f"{name + f' x{len(runs)}':34} {cells[0]:>20} {cells[1]:>20} {cells[2]:>20}")
+        for key in keys:
+            xs = [r[key] for r in runs if key in r]
+            cells.append(
+                f"{statistics.median(xs):.2f} [{min(xs):.2f}-{max(xs):.2f}]" if xs else "-"
+            )
+        out.append(f"{name + f' x{len(runs)}':34}" + "".join(f" {c:>22}" for c in cells))
     return "\n".join(out)
 
 

@@ -28,11 +28,13 @@ fi
 # next by as much. Each process reports the medians of its 5 repetitions; the table is the
 # median over the processes, with their range.
 processes=${TGC_BENCH_PROCESSES:-5}
-# Plain JTC and the plugin alternate, process by process, so that both see the same spells of a
-# busy host.
+# Plain JTC, the plugin and the two controls (a busy wait, and a walk over 12 KB of memory as
+# long as the plugin's cycle) alternate, process by process, so that all see the same spells of
+# a busy host.
 for phase in 0 1 2; do
   for ((i = 0; i < processes; ++i)); do
-    for case in BusyWait/$((200 + 300 * (phase % 2))) JtcUpdate/$phase PluginUpdate/$phase; do
+    for case in BusyWait/$((200 + 300 * (phase % 2))) MemoryWalk/12288 JtcUpdate/$phase \
+                PluginUpdate/$phase; do
       "$binary" --benchmark_filter="^BM_${case}/" | grep -E "_median " || true
     done
   done

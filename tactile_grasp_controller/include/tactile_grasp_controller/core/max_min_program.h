@@ -39,7 +39,9 @@ class MaxMinProgram {
     int iterations = 0;  // pivots
   };
 
-  static constexpr int kMaxIterations = 1000;
+  // About three times the most any of 13,000 random and degenerate test programmes took (109):
+  // with about 1.3 us per pivot for 8 contacts, a solve ends within about 0.4 ms.
+  static constexpr int kMaxIterations = 300;
   // z's dimension is bounded at compile time so that the basis (q x q, q = variables + 1)
   // lives inside the object: Eigen resizes such matrices without touching the heap.
   static constexpr int kMaxVariables = 31;
