@@ -1,6 +1,6 @@
 // Counts heap allocations made by the calling thread while counting is on. Linking
 // allocation_counter.cpp replaces glibc's malloc family, so operator new, Eigen's aligned
-// allocator and C code are all seen. Other threads (a force-closure worker, ROS spinners) are
+// allocator and C code are all seen. Other threads (publishers, ROS spinners) are
 // not counted: only the real-time thread's allocations matter.
 #pragma once
 

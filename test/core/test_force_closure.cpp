@@ -175,7 +175,7 @@ Case randomCase(std::mt19937& rng, Family family) {
                                  : ContactModel::kSoftFinger;
   c.friction.mu = std::uniform_real_distribution<double>(0.05, 1.2)(rng);
   c.friction.mu_torsion = std::uniform_real_distribution<double>(0.0, 0.02)(rng);
-  c.friction.cone_edges = std::uniform_int_distribution<int>(3, 12)(rng);
+  c.friction.cone_edges = std::uniform_int_distribution<int>(3, 16)(rng);
   const int n = std::uniform_int_distribution<int>(1, 8)(rng);
   const double radius = std::uniform_real_distribution<double>(0.01, 0.1)(rng);
   c.contacts.resize(n);
@@ -330,4 +330,43 @@ TEST(ForceClosure, AgreesWithClpOnTenThousandRandomAndDegenerateContactSets) {
       "CLP's primal simplex with its defaults: closure wrong in %d sets, margin low by "
       "more than 1e-6 in %d\n",
       former_wrong_closure, former_low_margin);
+}
+
+TEST(ForceClosure, NearlyDuplicatedAntipodalContactsAreSolvedWithThePairsMargin) {
+  // Two fingertips 10 cm apart, each touched by several sensors within 3e-11 to 1e-8 m of each
+  // other: nearly parallel columns of G, which once broke the simplex down (no answer, so no
+  // closure). Duplicates share the force of one contact, so the margin is the pair's; and the
+  // internal force returned attains it.
+  core::FrictionModel f;
+  f.mu = 0.5;
+  f.mu_torsion = 0.01;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (const int edges : {8, 16}) {
+    f.cone_edges = edges;
+    const std::vector<Contact> pair{{{0.05, 0, 0}, {-1, 0, 0}}, {{-0.05, 0, 0}, {1, 0, 0}}};
+    const double pair_margin = core::evaluateForceClosure(pair, f).margin;
+    ASSERT_GT(pair_margin, 0.1);
+    core::ForceClosureSolver solver(f);
+    for (const double jitter : {3e-11, 1e-10, 1e-9, 1e-8}) {
+      for (const int n : {4, 6, 8}) {
+        for (int trial = 0; trial < 50; ++trial) {
+          Case c;
+          c.friction = f;
+          for (int i = 0; i < n; ++i) {
+            Contact contact = pair[i % 2];
+            contact.position += jitter * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+            c.contacts.push_back(contact);
+          }
+          const auto& result = solver.evaluate(c.contacts.data(), c.contacts.size());
+          ASSERT_TRUE(result.solved) << edges << " edges, jitter " << jitter << ", " << n;
+          ASSERT_TRUE(result.force_closure) << edges << " edges, jitter " << jitter << ", " << n;
+          // The jitter moves the geometry by jitter / size: so much may the margin move too.
+          ASSERT_NEAR(result.margin, pair_margin, 1e-8 + 20.0 * jitter) << jitter << ", " << n;
+          checkInternalForce(c, solver.internalForce(), result.margin);
+          if (HasFatalFailure()) return;
+        }
+      }
+    }
+  }
 }

@@ -140,7 +140,7 @@ TEST(Parameters, EveryInvalidFieldIsNamedWithItsRange) {
       {[](auto& p) { p.rejoin_speed = -1; }, "rejoin_speed", "must be in (0, 10]"},
       {[](auto& p) { p.friction_coefficient = -0.1; }, "friction_coefficient", "out of range"},
       {[](auto& p) { p.torsion_coefficient = 2; }, "torsion_coefficient", "out of range"},
-      {[](auto& p) { p.friction_cone_edges = 2; }, "friction_cone_edges", "must be in [3, 64]"},
+      {[](auto& p) { p.friction_cone_edges = 2; }, "friction_cone_edges", "must be in [3, 16]"},
       {[](auto& p) { p.closure_predicate = core::ClosurePredicate::kSubsets; }, "closure_subsets",
        "at least one subset"},
       {[](auto& p) {

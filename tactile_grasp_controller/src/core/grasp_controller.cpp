@@ -108,6 +108,7 @@ void GraspController::start(double now, const Eigen::VectorXd& q_measured) {
   command_ = q_measured;
   last_command_ = q_measured;
   closure_dirty_ = false;
+  closure_retry_in_ = 0;
   settled_time_ = 0.0;
   for (std::size_t s = 0; s < status_.sensors.size(); ++s) {
     // Freshness is the sensor's, not the grasp's: it carries over.
@@ -152,6 +153,7 @@ const Eigen::VectorXd& GraspController::update(double now, double dt,
   // needs none, which keeps the trajectory-following cycle cheap.
   bool overload = false;
   for (const auto& sensor : status_.sensors) overload = overload || sensor.overload;
+  if (closure_retry_in_ > 0 && --closure_retry_in_ == 0) closure_dirty_ = contact_mask_ != 0;
   if (force_control_mask_ != 0 || closure_dirty_ || overload) {
     kinematics_.update(q_measured_);
     for (std::size_t s = 0; s < detectors_.size(); ++s) normals_.col(s) = kinematics_.normal(s);
@@ -253,6 +255,7 @@ bool GraspController::predicateHolds(std::uint64_t mask) const {
 void GraspController::evaluateForceClosure() {
   if (!closure_dirty_) return;
   closure_dirty_ = false;
+  closure_retry_in_ = 0;
   // Only contacts not yet in phase III can extend the grasp; a set already controlled needs
   // no evaluation.
   if ((contact_mask_ & ~force_control_mask_) == 0) return;
@@ -270,7 +273,14 @@ void GraspController::evaluateForceClosure() {
     ++count;
   }
   status_.closure = closure_.evaluate(contacts_.data(), count);
-  if (status_.closure.force_closure) enterForceControl(contact_mask_);
+  if (status_.closure.force_closure) {
+    enterForceControl(contact_mask_);
+  } else if (!status_.closure.solved) {
+    // No answer (iteration limit, a numerical breakdown): the chains stay in phase II, which is
+    // safe, and the set is evaluated again in a few cycles, when the contacts have moved.
+    status_.events |= kEventClosureUnsolved;
+    closure_retry_in_ = kClosureRetryCycles;
+  }
 }
 
 void GraspController::enterForceControl(std::uint64_t mask) {

@@ -8,13 +8,18 @@ namespace tactile_grasp_controller::core {
 namespace {
 
 // The data are O(1) (unit normals, friction coefficients, an orthonormal null-space basis).
-constexpr double kDualTolerance = 1e-11;    // a multiplier this close to 0 proves nothing
-constexpr double kPivotTolerance = 1e-9;    // relative to |s|_inf: smaller rates do not block
-constexpr double kHarrisTolerance = 1e-12;  // slack a blocking row may be overstepped by
-constexpr double kFeasibilityTolerance = 1e-9;
-constexpr double kResidualTolerance = 1e-11;  // of the basis equations, on the updated inverse
+constexpr double kDualTolerance = 1e-11;  // a multiplier this close to 0 proves nothing
+// Relative to |s|_inf, smaller rates do not block: the first attempt's, and the careful
+// second's, which takes no pivot that could make the basis ill-conditioned.
+constexpr double kPivotTolerance = 1e-9;
+constexpr double kCarefulPivotTolerance = 1e-7;
+constexpr double kHarrisTolerance = 1e-12;      // slack a blocking row may be overstepped by
+constexpr double kFeasibilityTolerance = 1e-9;  // what verified() lets pass
+constexpr double kAcceptedViolation = 1e-8;     // the most an answer may be below the optimum
+constexpr double kResidualTolerance = 1e-11;    // of the basis equations, on the updated inverse
 constexpr double kMinReciprocalCondition = 1e-13;
 constexpr int kRefactorPeriod = 40;  // pivots between fresh LU factorisations of the basis
+constexpr int kCarefulRefactorPeriod = 4;
 
 }  // namespace
 
@@ -100,7 +105,7 @@ int MaxMinProgram::computeRatesAndBlock(bool bland) {
   // fraction (no division in the loop). Then, among the rows that block within it, the steepest
   // (a well-conditioned basis), or under Bland's rule the first.
   basisTimes(direction_);
-  const double threshold = kPivotTolerance * std::max(1.0, direction_.cwiseAbs().maxCoeff());
+  const double threshold = pivot_tolerance_ * std::max(1.0, direction_.cwiseAbs().maxCoeff());
   const double* v = basis_values_.data();
   const double* slack = slack_.data();
   const std::uint8_t* in_basis = in_basis_.data();
@@ -254,7 +259,9 @@ bool MaxMinProgram::verified() {
     }
   }
   direction_(variables_) -= 1.0;
-  return direction_.cwiseAbs().maxCoeff() <= kResidualTolerance;
+  if (direction_.cwiseAbs().maxCoeff() > kResidualTolerance) return false;
+  // And the point is feasible: rows too flat to block a step may have drifted.
+  return slack_.head(rows_).minCoeff() >= -kFeasibilityTolerance;
 }
 
 MaxMinProgram::Solution MaxMinProgram::solve() {
@@ -268,6 +275,20 @@ MaxMinProgram::Solution MaxMinProgram::solve() {
   row_times_inverse_.resize(q);
   column_.resize(q);
   basis_rhs_.resize(q);
+  // A breakdown (an ill-conditioned basis, a point that drifted out of the feasible set) is
+  // retried once from the start, which is always feasible, with stricter pivots and frequent
+  // refactorisations; both attempts share the iteration limit.
+  solution = attempt(false, 0);
+  if (solution.status == Status::kNumericalFailure) solution = attempt(true, solution.iterations);
+  return solution;
+}
+
+MaxMinProgram::Solution MaxMinProgram::attempt(bool careful, int iterations) {
+  Solution solution;
+  solution.iterations = iterations;
+  pivot_tolerance_ = careful ? kCarefulPivotTolerance : kPivotTolerance;
+  const int refactor_period = careful ? kCarefulRefactorPeriod : kRefactorPeriod;
+  const int q = variables_ + 1;
   start();
 
   bool bland = false;
@@ -309,7 +330,7 @@ MaxMinProgram::Solution MaxMinProgram::solve() {
 
     degenerate_run = step * rate_(row) <= kHarrisTolerance ? degenerate_run + 1 : 0;
     if (degenerate_run > 2 * q) bland = true;  // a possible cycle: Bland's rule from here on
-    if (++since_refactor >= kRefactorPeriod) {
+    if (++since_refactor >= refactor_period) {
       if (!refactor()) {
         solution.status = Status::kNumericalFailure;
         return solution;
@@ -318,14 +339,16 @@ MaxMinProgram::Solution MaxMinProgram::solve() {
     }
   }
 
-  for (int i = 0; i < rows_; ++i) {
-    if (slack_(i) < -kFeasibilityTolerance) {
-      solution.status = Status::kNumericalFailure;
-      return solution;
-    }
+  // The answer is the value at the point itself, min_i (b_i + a_i^T z): always attained. The
+  // multipliers prove that the optimum is at most t, so it lies within the point's largest
+  // violation (rows too flat to block a step may drift) below t.
+  const double violation = std::max(0.0, -slack_.head(rows_).minCoeff());
+  if (violation > kAcceptedViolation) {
+    solution.status = Status::kNumericalFailure;
+    return solution;
   }
   solution.status = Status::kOptimal;
-  solution.value = y_(variables_);
+  solution.value = y_(variables_) - violation;
   return solution;
 }
 

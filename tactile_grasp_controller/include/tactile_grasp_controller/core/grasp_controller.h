@@ -52,15 +52,16 @@ enum class GraspOutcome : std::uint8_t {
 
 // Bits of GraspStatus::events, set for the one cycle in which the event happened.
 enum GraspEvent : std::uint32_t {
-  kEventContact = 1u << 0,        // a sensor detected contact
-  kEventContactLost = 1u << 1,    // a sensor released contact
-  kEventForceClosure = 1u << 2,   // chains entered phase III
-  kEventClosureBroken = 1u << 3,  // a phase-III contact was lost
-  kEventGoalReached = 1u << 4,    // FINISH succeeded
-  kEventSensorStale = 1u << 5,    // a sensor became stale
-  kEventOverload = 1u << 6,       // a force exceeded its max_force
-  kEventSensorInvalid = 1u << 7,  // a sensor gave a non-finite force
-  kEventSettleTimeout = 1u << 8,  // FINISH did not settle within settle_timeout
+  kEventContact = 1u << 0,          // a sensor detected contact
+  kEventContactLost = 1u << 1,      // a sensor released contact
+  kEventForceClosure = 1u << 2,     // chains entered phase III
+  kEventClosureBroken = 1u << 3,    // a phase-III contact was lost
+  kEventGoalReached = 1u << 4,      // FINISH succeeded
+  kEventSensorStale = 1u << 5,      // a sensor became stale
+  kEventOverload = 1u << 6,         // a force exceeded its max_force
+  kEventSensorInvalid = 1u << 7,    // a sensor gave a non-finite force
+  kEventSettleTimeout = 1u << 8,    // FINISH did not settle within settle_timeout
+  kEventClosureUnsolved = 1u << 9,  // the force-closure programme gave no answer (retried)
 };
 
 struct SensorStatus {
@@ -165,7 +166,10 @@ class GraspController {
   Eigen::VectorXd hold_, command_, last_command_, q_measured_;
 
   // Force closure bookkeeping.
-  bool closure_dirty_ = false;  // the contact set changed since the last request
+  bool closure_dirty_ = false;  // the contact set changed since the last evaluation
+  // An unsolved evaluation is retried on a later cycle (the contacts move), at most this often.
+  static constexpr int kClosureRetryCycles = 10;
+  int closure_retry_in_ = 0;  // cycles until the retry; 0: none pending
   double settled_time_ = 0.0;
   bool started_ = false;
 

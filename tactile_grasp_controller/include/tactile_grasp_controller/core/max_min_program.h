@@ -13,7 +13,9 @@
 // dim(z) + 1 rows held as equalities) on storage sized once by the constructor: solve()
 // allocates nothing, locks nothing and runs at most kMaxIterations pivots, so it may run in
 // the control cycle. Pricing is Dantzig's rule with Harris' ratio test; after a run of
-// degenerate pivots it switches to Bland's rule, which cannot cycle.
+// degenerate pivots it switches to Bland's rule against cycling (with the tolerances, Bland's
+// proof does not strictly hold: the iteration limit is the guarantee). A numerical breakdown is
+// retried once from the start, carefully.
 #pragma once
 
 #include <Eigen/Core>
@@ -39,8 +41,9 @@ class MaxMinProgram {
     int iterations = 0;  // pivots
   };
 
-  // About three times the most any of 13,000 random and degenerate test programmes took (109):
-  // with about 1.3 us per pivot for 8 contacts, a solve ends within about 0.4 ms.
+  // For both attempts together: about twice the most that force closure of up to 8 contacts
+  // with up to 16 cone edges took on the tests' random and degenerate sets (140); with about
+  // 1.8 us per pivot for 8 soft contacts and 16 edges, a solve ends within about 0.55 ms.
   static constexpr int kMaxIterations = 300;
   // z's dimension is bounded at compile time so that the basis (q x q, q = variables + 1)
   // lives inside the object: Eigen resizes such matrices without touching the heap.
@@ -79,6 +82,8 @@ class MaxMinProgram {
   static bool artificial(int slot_entry) { return slot_entry < 0; }
 
   void start();
+  // One run of the simplex from the start; `careful`: stricter pivots, frequent refactoring.
+  Solution attempt(bool careful, int iterations);
   // The slot to leave the basis, or -1 when the multipliers prove optimality.
   int chooseLeaving(bool bland) const;
   // The rates of every row's slack along direction_ (into rate_), and the row to enter along
@@ -104,6 +109,7 @@ class MaxMinProgram {
   using BasisVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxBasis, 1>;
 
   int max_rows_, max_basis_rows_;
+  double pivot_tolerance_ = 0.0;
   int rows_ = 0, variables_ = 0, basis_rows_ = 0;
   RowMajorMatrix p_;   // max_basis_rows x kMaxVariables, used through its top-left block
   Eigen::VectorXd b_;  // max_rows

@@ -108,7 +108,9 @@ struct ParameterLimits {
   static constexpr double kMaxForce = 1000.0;     // N
   static constexpr int kMaxSamples = 1000;
   static constexpr int kMinConeEdges = 3;
-  static constexpr int kMaxConeEdges = 64;
+  // The force-closure programme is solved in the control cycle: with 8 contacts and 16 edges
+  // (153 rows) it takes at most about 150 pivots; at 64 edges it may need more than its limit.
+  static constexpr int kMaxConeEdges = 16;
 };
 
 std::vector<ParameterError> validate(const ForceControlTuning& tuning);
