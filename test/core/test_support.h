@@ -24,7 +24,7 @@ core::GraspParameters handParameters();
 std::string handUrdf();
 
 // One closed-loop run of the controller on the spring gripper plant at 1 kHz, closing both
-// fingers from 40 mm to 0 in 2 s. Force closure is solved between cycles (deterministic).
+// fingers from 40 mm to 0 in 2 s. Force closure is solved in the cycle (deterministic).
 struct LoopTrace {
   std::vector<double> time, force_left, force_right, q_left, q_right, cmd_left, cmd_right;
   std::vector<core::Phase> phase_left, phase_right;

@@ -1,5 +1,5 @@
 // The fake gripper with the offset tape roll, driven cycle by cycle by one TactileGraspController
-// at 1 kHz of synthetic time, the force closure solved between cycles (no wall-clock thread).
+// at 1 kHz of synthetic time, the force closure solved in the cycle (no wall-clock thread).
 // With `tactile_source: topic` the rig forwards each new load-cell sample as the fake node
 // publishes it, through `stamp_of` (identity unless a test skews or corrupts the stamps).
 #pragma once

@@ -3,12 +3,15 @@
 // future (+inf on the hardware interface, 100 s ahead on the topic) is rejected and counted and
 // never freezes a sensor at 0 N, so the finger still stops at the first touch; a sender whose
 // clock is off by less than max_stamp_skew grasps normally; one off by more is stale, the grasp
-// holds, and the reason is in the state.
+// holds, and the reason is in the state. And the removed force_closure_worker parameter is
+// ignored with a warning.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
 #include <cmath>
 #include <limits>
+#include <string>
+#include <utility>
 
 #include "fake_gripper_rig.h"
 
@@ -103,6 +106,43 @@ TEST(TactileInput, ANanJointPositionAtGraspStartHoldsEveryJointAtItsCommand) {
       }
     }
   }
+}
+
+// Counts the warnings that name a parameter.
+class WarningCounter : public ros::console::LogAppender {
+ public:
+  explicit WarningCounter(std::string name) : name_(std::move(name)) {}
+  void log(ros::console::Level level, const char* message, const char*, const char*, int) override {
+    if (level == ros::console::levels::Warn &&
+        std::string(message).find(name_) != std::string::npos) {
+      ++count;
+    }
+  }
+  int count = 0;
+
+ private:
+  std::string name_;
+};
+
+TEST(TactileInput, TheRemovedForceClosureWorkerParameterIsIgnoredWithAWarning) {
+  // A configuration written for the release that solved force closure on a worker thread
+  // still loads: the parameter is ignored, a warning says so, and the grasp is the same.
+  ros::NodeHandle nh;
+  XmlRpc::XmlRpcValue configuration;
+  ASSERT_TRUE(nh.getParam("topic_controller", configuration));
+  nh.setParam("worker_controller", configuration);
+  nh.setParam("worker_controller/force_closure_worker", true);
+  WarningCounter warnings("force_closure_worker");
+  ros::console::register_appender(&warnings);
+  Rig rig;
+  const bool started = rig.init("worker_controller");
+  ros::console::deregister_appender(&warnings);
+  ASSERT_TRUE(started);
+  EXPECT_EQ(warnings.count, 1);
+  Rig reference;
+  ASSERT_TRUE(reference.init("topic_controller"));
+  EXPECT_NEAR(graspAndMeasure(rig), graspAndMeasure(reference), 1e-9);
+  for (int f = 0; f < 2; ++f) EXPECT_NEAR(rig.hw.plant().contactForce(f), 1.0, 0.15);
 }
 
 }  // namespace
