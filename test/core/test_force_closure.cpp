@@ -258,13 +258,7 @@ void checkInternalForce(const Case& c, const Force& f, double margin) {
   ASSERT_EQ(f.size(), k * n);
   const Eigen::MatrixXd g = core::graspMatrix(c.contacts, c.friction.contact_model);
   ASSERT_LT((g * f).norm(), 1e-9);
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  for (const auto& contact : c.contacts) centroid += contact.position;
-  centroid /= n;
-  double size = 0.0;
-  for (const auto& contact : c.contacts)
-    size = std::max(size, (contact.position - centroid).norm());
-  size = size > 1e-9 ? size : 1.0;
+  const double size = core::graspSize(c.contacts);
   const int m = c.friction.cone_edges;
   const double mu = c.friction.mu * std::cos(M_PI / m), mu_torsion = c.friction.mu_torsion / size;
   double sum_z = 0.0, least = std::numeric_limits<double>::infinity();

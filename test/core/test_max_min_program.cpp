@@ -1,13 +1,13 @@
 // MaxMinProgram against known optima and against COIN-OR CLP on random and degenerate
 // programmes: the same optimum within 1e-9, at a point checked feasible.
 #include <gtest/gtest.h>
-#include <coin/ClpSimplex.hpp>
 
 #include <Eigen/Core>
 #include <limits>
 #include <random>
 #include <vector>
 
+#include "clp_force_closure.h"
 #include "tactile_grasp_controller/core/max_min_program.h"
 
 using tactile_grasp_controller::core::MaxMinProgram;
@@ -15,55 +15,23 @@ using Status = MaxMinProgram::Status;
 
 namespace {
 
-// max t s.t. t - a_i^T z <= b_i, z and t free, by CLP. NaN when CLP proves nothing.
+// max t s.t. t - a_i^T z <= b_i, z and t free, by CLP as the oracle. NaN when CLP proves
+// nothing.
 double clpMaxMin(const Eigen::MatrixXd& a, const Eigen::VectorXd& b) {
   const int rows = static_cast<int>(a.rows()), vars = static_cast<int>(a.cols());
-  const int cols = vars + 1;
-  std::vector<CoinBigIndex> starts{0};
-  std::vector<int> indices;
-  std::vector<double> values;
-  for (int c = 0; c < cols; ++c) {
-    for (int r = 0; r < rows; ++r) {
-      const double v = c < vars ? -a(r, c) : 1.0;
-      if (v != 0.0) {
-        indices.push_back(r);
-        values.push_back(v);
-      }
-    }
-    starts.push_back(static_cast<CoinBigIndex>(indices.size()));
-  }
-  std::vector<double> col_lower(cols, -COIN_DBL_MAX), col_upper(cols, COIN_DBL_MAX);
-  std::vector<double> objective(cols, 0.0), row_lower(rows, -COIN_DBL_MAX);
-  objective[vars] = 1.0;
-  // CLP as an oracle, as in clp_force_closure.cpp: tight tolerances, no scaling, and the better
-  // feasible answer of its primal and dual simplex (each alone stops short of the optimum on
-  // some of these).
-  double best = std::numeric_limits<double>::quiet_NaN();
-  for (const bool dual : {false, true}) {
-    ClpSimplex solver;
-    solver.setLogLevel(0);
-    solver.setPrimalTolerance(1e-10);
-    solver.setDualTolerance(1e-10);
-    solver.scaling(0);
-    solver.loadProblem(cols, rows, starts.data(), indices.data(), values.data(), col_lower.data(),
-                       col_upper.data(), objective.data(), row_lower.data(), b.data());
-    solver.setOptimizationDirection(-1.0);
-    if (dual) {
-      solver.dual();
-    } else {
-      solver.primal();
-    }
-    if (solver.isProvenOptimal() && solver.secondaryStatus() == 0) {
-      const double value = solver.getColSolution()[vars];
-      // Only a feasible point counts: CLP's dual simplex has claimed optima whose point
-      // violates a row by 4e-6.
-      Eigen::VectorXd z(vars);
-      for (int j = 0; j < vars; ++j) z(j) = solver.getColSolution()[j];
-      if (((b + a * z).array() - value).minCoeff() < -1e-9) continue;
-      best = std::isnan(best) ? value : std::max(best, value);
-    }
-  }
-  return best;
+  const double infinity = std::numeric_limits<double>::infinity();
+  tgc_test::ClpProgramme programme;
+  programme.a.resize(rows, vars + 1);
+  programme.a << -a, Eigen::VectorXd::Ones(rows);
+  programme.row_lower = Eigen::VectorXd::Constant(rows, -infinity);
+  programme.row_upper = b;
+  programme.col_lower = Eigen::VectorXd::Constant(vars + 1, -infinity);
+  programme.col_upper = Eigen::VectorXd::Constant(vars + 1, infinity);
+  programme.objective = Eigen::VectorXd::Unit(vars + 1, vars);
+  const auto answer = tgc_test::clpMaximise(programme, tgc_test::ClpSettings::kOracle);
+  return answer.kind == tgc_test::ClpAnswer::Kind::kOptimal
+             ? answer.x(vars)
+             : std::numeric_limits<double>::quiet_NaN();
 }
 
 // A dense programme: the basis is A itself, row i is 1 * a_i.

@@ -77,6 +77,10 @@ Eigen::MatrixXd graspMatrix(const std::vector<Contact>& contacts, ContactModel m
   return g_t.transpose();
 }
 
+double graspSize(const std::vector<Contact>& contacts) {
+  return graspSize(contacts.data(), contacts.size(), centroidOf(contacts.data(), contacts.size()));
+}
+
 ForceClosureSolver::ForceClosureSolver(const FrictionModel& friction)
     : friction_(friction),
       qr_(kMaxForces, 7),

@@ -106,16 +106,13 @@ int MaxMinProgram::computeRatesAndBlock(bool bland) {
   // (a well-conditioned basis), or under Bland's rule the first.
   basisTimes(direction_);
   const double threshold = pivot_tolerance_ * std::max(1.0, direction_.cwiseAbs().maxCoeff());
-  const double* v = basis_values_.data();
   const double* slack = slack_.data();
   const std::uint8_t* in_basis = in_basis_.data();
   const double s_t = direction_(variables_);
   double bound_num = 1.0, bound_den = 0.0;  // +infinity
   int candidates = 0;
   for (int i = 0; i < rows_; ++i) {
-    const int* index = term_row_[i].data();
-    const double* c = term_coefficient_[i].data();
-    const double rate = s_t - (c[0] * v[index[0]] + c[1] * v[index[1]] + c[2] * v[index[2]]);
+    const double rate = s_t - rowTimesBasisValues(i);
     rate_(i) = rate;
     if (in_basis[i] || rate <= threshold) continue;
     candidate_[candidates++] = i;
@@ -137,13 +134,8 @@ int MaxMinProgram::computeRatesAndBlock(bool bland) {
 
 void MaxMinProgram::computeSlacks() {
   basisTimes(y_);
-  const double* v = basis_values_.data();
   const double t = y_(variables_);
-  for (int i = 0; i < rows_; ++i) {
-    const int* index = term_row_[i].data();
-    const double* c = term_coefficient_[i].data();
-    slack_(i) = b_(i) - t + (c[0] * v[index[0]] + c[1] * v[index[1]] + c[2] * v[index[2]]);
-  }
+  for (int i = 0; i < rows_; ++i) slack_(i) = b_(i) - t + rowTimesBasisValues(i);
 }
 
 void MaxMinProgram::start() {
@@ -249,12 +241,8 @@ bool MaxMinProgram::verified() {
       direction_(~entry) += lambda;
     } else {
       if (std::abs(slack_(entry)) > kResidualTolerance) return false;
-      for (int j = 0; j < kMaxTerms; ++j) {
-        const double c = term_coefficient_[entry][j];
-        if (c == 0.0) continue;
-        direction_.head(variables_) -=
-            (lambda * c) * p_.row(term_row_[entry][j]).head(variables_).transpose();
-      }
+      rowCoefficients(entry, column_.head(variables_));  // column_ is free here too
+      direction_.head(variables_) -= lambda * column_.head(variables_);
       direction_(variables_) += lambda;
     }
   }

@@ -47,6 +47,10 @@ struct ForceClosureResult {
 // dimensionless, and the torsion component is f_tau / size accordingly.
 Eigen::MatrixXd graspMatrix(const std::vector<Contact>& contacts, ContactModel model);
 
+// The grasp's size, G's unit of length: the largest distance of a contact from the contacts'
+// centroid (1 m when they coincide). Torsion bounds are divided by it.
+double graspSize(const std::vector<Contact>& contacts);
+
 // Force closure iff G is surjective and a strictly internal force exists inside the friction
 // cones (the cones linearised as inscribed pyramids, which is conservative). The internal
 // forces are parametrised over the null space of [G; 1_z^T] (Householder QR), which turns the

@@ -93,6 +93,13 @@ class MaxMinProgram {
   // a_row^T into `out` (variables long).
   template <typename Out>
   void rowCoefficients(int row, Out&& out) const;
+  // sum_k c_ik v_(j_ik) over row i's terms, with v = basis_values_ (P times some vector).
+  double rowTimesBasisValues(int row) const {
+    const int* index = term_row_[row].data();
+    const double* c = term_coefficient_[row].data();
+    const double* v = basis_values_.data();
+    return c[0] * v[index[0]] + c[1] * v[index[1]] + c[2] * v[index[2]];
+  }
   // The slacks at y_, from the data (into slack_).
   void computeSlacks();
   template <typename Vector>
