@@ -125,6 +125,9 @@ void runCycles(benchmark::State& state, const char* ns) {
   controller.startRequest(time);
   controller.trajectoryCommandCB(phase == kOneContact ? closing(0.0, 0.044) : closing(0.0, 0.0));
   double last_stamp = -1.0;
+  // Arg 1 (cold): before each timed cycle, 32 MB are written (every cache line of 8,192 pages),
+  // which empties the caches and the TLBs as an exit to the host or another process does.
+  std::vector<char> evict;
   auto cycle = [&]() {
     hw.read();
     if constexpr (std::is_same_v<Controller, TestableTactile>) {
@@ -138,6 +141,8 @@ void runCycles(benchmark::State& state, const char* ns) {
         controller.tactileCallback(msg);
       }
     }
+    for (std::size_t i = 0; i < evict.size(); i += 64) evict[i] += 1;
+    benchmark::ClobberMemory();
     const auto start = std::chrono::steady_clock::now();
     controller.update(time, period);
     const auto stop = std::chrono::steady_clock::now();
@@ -150,6 +155,7 @@ void runCycles(benchmark::State& state, const char* ns) {
   const RealTimeSection real_time;
   state.counters["sched_fifo"] = real_time.active;
   for (int i = 0; i < 5000; ++i) cycle();  // into the steady phase
+  if (state.range(1) != 0) evict.resize(32u << 20);
   std::vector<double> samples;
   samples.reserve(static_cast<std::size_t>(state.max_iterations));
   for (auto _ : state) {
@@ -248,21 +254,40 @@ BENCHMARK(BM_MemoryWalk)
     ->ReportAggregatesOnly(true)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_JtcUpdate)
-    ->Arg(kFollowing)
-    ->Arg(kOneContact)
-    ->Arg(kForceControl)
+    ->Args({kFollowing, 0})
+    ->Args({kOneContact, 0})
+    ->Args({kForceControl, 0})
     ->UseManualTime()
     ->Iterations(100000)
     ->Repetitions(5)
     ->ReportAggregatesOnly(true)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PluginUpdate)
-    ->Arg(kFollowing)
-    ->Arg(kOneContact)
-    ->Arg(kForceControl)
+    ->Args({kFollowing, 0})
+    ->Args({kOneContact, 0})
+    ->Args({kForceControl, 0})
     ->UseManualTime()
     ->Iterations(100000)
     ->Repetitions(5)
+    ->ReportAggregatesOnly(true)
+    ->Unit(benchmark::kMicrosecond);
+// Cold cycles: each timed cycle right after the caches and TLBs were emptied (Arg 1 = 1).
+BENCHMARK(BM_JtcUpdate)
+    ->Args({kFollowing, 1})
+    ->Args({kOneContact, 1})
+    ->Args({kForceControl, 1})
+    ->UseManualTime()
+    ->Iterations(2000)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(true)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PluginUpdate)
+    ->Args({kFollowing, 1})
+    ->Args({kOneContact, 1})
+    ->Args({kForceControl, 1})
+    ->UseManualTime()
+    ->Iterations(2000)
+    ->Repetitions(3)
     ->ReportAggregatesOnly(true)
     ->Unit(benchmark::kMicrosecond);
 

@@ -31,11 +31,21 @@ processes=${TGC_BENCH_PROCESSES:-5}
 # Plain JTC, the plugin and the two controls (a busy wait, and a walk over 12 KB of memory as
 # long as the plugin's cycle) alternate, process by process, so that all see the same spells of
 # a busy host.
-for phase in 0 1 2; do
-  for ((i = 0; i < processes; ++i)); do
-    for case in BusyWait/$((200 + 300 * (phase % 2))) MemoryWalk/12288 JtcUpdate/$phase \
-                PluginUpdate/$phase; do
-      "$binary" --benchmark_filter="^BM_${case}/" | grep -E "_median " || true
+# Last, the cold cycles (each timed right after the caches were emptied), three processes each.
+{
+  for phase in 0 1 2; do
+    for ((i = 0; i < processes; ++i)); do
+      for case in BusyWait/$((200 + 300 * (phase % 2))) MemoryWalk/12288 JtcUpdate/$phase/0 \
+                  PluginUpdate/$phase/0; do
+        "$binary" --benchmark_filter="^BM_${case}/" | grep -E "_median " || true
+      done
     done
   done
-done | /usr/bin/python3 tools/benchmark_medians.py
+  for phase in 0 1 2; do
+    for ((i = 0; i < 3; ++i)); do
+      for case in JtcUpdate/$phase/1 PluginUpdate/$phase/1; do
+        "$binary" --benchmark_filter="^BM_${case}/" | grep -E "_median " || true
+      done
+    done
+  done
+} | /usr/bin/python3 tools/benchmark_medians.py

@@ -1,4 +1,8 @@
 #include <gtest/gtest.h>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+#include <kdl/tree.hpp>
+#include <kdl_parser/kdl_parser.hpp>
 
 #include <random>
 
@@ -336,4 +340,107 @@ TEST(SensorKinematics, StockTiagoConfigurationOnTheStockGripper) {
   expectJacobianMatchesFiniteDifferences(k, 23, 0.0, 0.045);
   // The whole core accepts it (force closure of the two contacts included).
   EXPECT_NO_THROW(core::GraspController(p, urdf));
+}
+
+namespace {
+
+// A chain to stress the reduced form: turned joint origins, axes that are neither unit nor
+// along a coordinate, fixed links between moving joints, a prismatic joint between revolute
+// ones, a continuous joint, and a turned sensor mount.
+const char* const kAwkwardUrdf = R"(<robot name="awkward">
+  <link name="base"/><link name="l1"/><link name="l1_fixed"/><link name="l2"/><link name="l3"/>
+  <link name="l3_fixed"/><link name="l4"/><link name="tip"/>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="l1"/><origin xyz="0.01 -0.02 0.03" rpy="0.2 -0.4 0.9"/>
+    <axis xyz="0.3 0.5 0.8"/><limit lower="-2" upper="2" effort="1" velocity="1"/>
+  </joint>
+  <joint name="f1" type="fixed">
+    <parent link="l1"/><child link="l1_fixed"/><origin xyz="0.05 0.01 -0.02" rpy="-0.7 0.1 0.3"/>
+  </joint>
+  <joint name="j2" type="prismatic">
+    <parent link="l1_fixed"/><child link="l2"/><origin xyz="0.0 0.04 0.01" rpy="0.5 0.5 -0.2"/>
+    <axis xyz="1 1 0"/><limit lower="-0.1" upper="0.1" effort="1" velocity="1"/>
+  </joint>
+  <joint name="j3" type="continuous">
+    <parent link="l2"/><child link="l3"/><origin xyz="0.03 0 0.02" rpy="0 1.2 0"/>
+    <axis xyz="0 0 -2"/>
+  </joint>
+  <joint name="f2" type="fixed">
+    <parent link="l3"/><child link="l3_fixed"/><origin xyz="0.02 0.02 0.0" rpy="0.3 0 0"/>
+  </joint>
+  <joint name="j4" type="revolute">
+    <parent link="l3_fixed"/><child link="l4"/><origin xyz="0 0.06 0" rpy="0 0 0"/>
+    <axis xyz="-1 0 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/>
+  </joint>
+  <joint name="mount" type="fixed">
+    <parent link="l4"/><child link="tip"/><origin xyz="0.004 -0.003 0.041" rpy="0.3 -0.5 1.1"/>
+  </joint>
+</robot>)";
+
+// KDL's own solvers on the chain from `base` to `frame`, against SensorKinematics, over random
+// joint positions: position, normal and Jacobian rows.
+void expectMatchesKdlSolvers(const std::string& urdf, const core::GraspParameters& p,
+                             std::uint32_t seed, double lower, double upper) {
+  SensorKinematics k(urdf, p.base_link, p.joints, p.sensors);
+  KDL::Tree tree;
+  ASSERT_TRUE(kdl_parser::treeFromString(urdf, tree));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uniform(lower, upper);
+  for (int trial = 0; trial < 50; ++trial) {
+    Eigen::VectorXd q(static_cast<Eigen::Index>(p.joints.size()));
+    for (Eigen::Index j = 0; j < q.size(); ++j) q(j) = uniform(rng);
+    k.update(q);
+    for (std::size_t s = 0; s < p.sensors.size(); ++s) {
+      KDL::Chain chain;
+      ASSERT_TRUE(tree.getChain(p.base_link, p.sensors[s].frame, chain));
+      const auto& joints = k.chainJoints(s);
+      ASSERT_EQ(joints.size(), chain.getNrOfJoints());
+      KDL::JntArray q_chain(chain.getNrOfJoints());
+      for (std::size_t m = 0; m < joints.size(); ++m) q_chain(m) = q(joints[m]);
+      KDL::Frame pose;
+      ASSERT_GE(KDL::ChainFkSolverPos_recursive(chain).JntToCart(q_chain, pose), 0);
+      KDL::Jacobian jacobian(chain.getNrOfJoints());
+      ASSERT_GE(KDL::ChainJntToJacSolver(chain).JntToJac(q_chain, jacobian), 0);
+      const Eigen::Vector3d n = p.sensors[s].normal_axis.normalized();
+      const KDL::Vector kdl_normal = pose.M * KDL::Vector(n.x(), n.y(), n.z());
+      EXPECT_LT((k.position(s) - Eigen::Vector3d(pose.p.x(), pose.p.y(), pose.p.z())).norm(), 1e-12)
+          << "sensor " << s << " trial " << trial;
+      EXPECT_LT(
+          (k.normal(s) - Eigen::Vector3d(kdl_normal.x(), kdl_normal.y(), kdl_normal.z())).norm(),
+          1e-12)
+          << "sensor " << s << " trial " << trial;
+      Eigen::MatrixXd expected = Eigen::MatrixXd::Zero(3, q.size());
+      for (std::size_t m = 0; m < joints.size(); ++m) {
+        expected.col(joints[m]) = jacobian.data.block<3, 1>(0, static_cast<Eigen::Index>(m));
+      }
+      EXPECT_LT((k.jacobian().middleRows<3>(3 * static_cast<Eigen::Index>(s)) - expected)
+                    .cwiseAbs()
+                    .maxCoeff(),
+                1e-12)
+          << "sensor " << s << " trial " << trial;
+    }
+  }
+}
+
+}  // namespace
+
+TEST(SensorKinematics, MatchesKdlsSolvers) {
+  expectMatchesKdlSolvers(tgc_test::gripperUrdf(), tgc_test::gripperParameters(), 23, 0.0, 0.045);
+  expectMatchesKdlSolvers(tgc_test::handUrdf(), tgc_test::handParameters(), 29, -1.5, 1.5);
+  auto hp = tgc_test::handParameters();
+  hp.sensors[0].normal_axis = Eigen::Vector3d(-1.0, 0.4, 0.7);
+  expectMatchesKdlSolvers(replaced(tgc_test::handUrdf(), kHandTipMount, kTurnedHandTipMount), hp,
+                          31, -1.5, 1.5);
+  core::GraspParameters awkward;
+  awkward.base_link = "base";
+  awkward.joints = {"j4", "j1", "j3", "j2"};  // not in chain order
+  awkward.sensors.resize(2);
+  awkward.sensors[0].name = "tip";
+  awkward.sensors[0].frame = "tip";
+  awkward.sensors[0].normal_axis = Eigen::Vector3d(0.2, -0.9, 0.4);
+  awkward.sensors[1].name = "middle";
+  awkward.sensors[1].frame = "l2";  // ends on the prismatic joint
+  awkward.sensors[1].normal_axis = Eigen::Vector3d(1, 0, 0);
+  // Only j1 and j2 move "middle": the chain holds them, the others' columns are zero.
+  expectMatchesKdlSolvers(kAwkwardUrdf, awkward, 37, -1.5, 1.5);
 }

@@ -322,7 +322,7 @@ void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajec
   const std::size_t nj = status_.joints.size();
   for (std::size_t s = 0; s < n; ++s) {
     active_sensor_[s] = has(force_control_mask_, s) && !faulty(status_.sensors[s]);
-    integrate_[s] = !windsUp(s);
+    integrate_[s] = active_sensor_[s] && !windsUp(s);  // only phase III integrates
     status_.sensors[s].phase = has(force_control_mask_, s) ? Phase::kForceControl
                                : has(contact_mask_, s)     ? Phase::kContact
                                                            : Phase::kTrajectory;

@@ -1,13 +1,44 @@
 #include "tactile_grasp_controller/core/sensor_kinematics.h"
 
 #include <urdf_parser/urdf_parser.h>
+#include <Eigen/Geometry>
+#include <kdl/chain.hpp>
 #include <kdl/frames.hpp>
 #include <kdl/tree.hpp>
 #include <kdl_parser/kdl_parser.hpp>
 
 #include <algorithm>
+#include <cmath>
 
 namespace tactile_grasp_controller::core {
+
+namespace {
+
+Eigen::Vector3d toEigen(const KDL::Vector& v) { return {v.x(), v.y(), v.z()}; }
+
+Eigen::Matrix3d toEigen(const KDL::Rotation& r) {
+  Eigen::Matrix3d m;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) m(i, j) = r(i, j);
+  }
+  return m;
+}
+
+template <typename Transform>
+Transform toTransform(const KDL::Frame& frame) {
+  Transform t;
+  t.rotation = toEigen(frame.M);
+  t.translation = toEigen(frame.p);
+  t.turns = !t.rotation.isIdentity(0.0);
+  return t;
+}
+
+bool isRevolute(KDL::Joint::JointType type) {
+  return type == KDL::Joint::RotAxis || type == KDL::Joint::RotX || type == KDL::Joint::RotY ||
+         type == KDL::Joint::RotZ;
+}
+
+}  // namespace
 
 SensorKinematics::SensorKinematics(const std::string& urdf_xml, const std::string& base_link,
                                    const std::vector<std::string>& joints,
@@ -64,18 +95,19 @@ SensorKinematics::SensorKinematics(const std::string& urdf_xml, const std::strin
           (attached ? std::string()
                     : std::string(" (without a link at the sensor, give parent and origin)")));
     }
-    if (!tree.getChain(base_link, link, c.chain)) {
+    KDL::Chain chain;
+    if (!tree.getChain(base_link, link, chain)) {
       throw KinematicsError("sensor '" + sensor.name + "': no chain from '" + base_link + "' to " +
                             role + " '" + link + "'");
     }
     if (attached) {
       const FixedOrigin& o = *sensor.origin;
-      c.chain.addSegment(KDL::Segment(
-          sensor.name + "_sensor", KDL::Joint(sensor.name + "_sensor_origin", KDL::Joint::None),
-          KDL::Frame(KDL::Rotation::RPY(o.rpy.x(), o.rpy.y(), o.rpy.z()),
-                     KDL::Vector(o.xyz.x(), o.xyz.y(), o.xyz.z()))));
+      chain.addSegment(KDL::Segment(sensor.name + "_sensor",
+                                    KDL::Joint(sensor.name + "_sensor_origin", KDL::Joint::None),
+                                    KDL::Frame(KDL::Rotation::RPY(o.rpy.x(), o.rpy.y(), o.rpy.z()),
+                                               KDL::Vector(o.xyz.x(), o.xyz.y(), o.xyz.z()))));
     }
-    for (const auto& segment : c.chain.segments) {
+    for (const auto& segment : chain.segments) {
       const auto& joint = segment.getJoint();
       if (joint.getType() == KDL::Joint::None) continue;
       const auto found = std::find(joints.begin(), joints.end(), joint.getName());
@@ -89,44 +121,79 @@ SensorKinematics::SensorKinematics(const std::string& urdf_xml, const std::strin
       throw KinematicsError("sensor '" + sensor.name + "': the chain from '" + base_link + "' to " +
                             role + " '" + link + "' has no controlled joint");
     }
-    c.unit_twists.resize(c.chain.getNrOfJoints());
-    c.tips.resize(c.chain.getNrOfJoints());
-    c.q.resize(c.chain.getNrOfJoints());
+    reduce(chain, sensor.name, c);
     c.normal_axis = sensor.normal_axis.normalized();
   }
   jacobian_ = Eigen::MatrixXd::Zero(3 * sensors.size(), joints.size());
   update(Eigen::VectorXd::Zero(joints.size()));
 }
 
+void SensorKinematics::reduce(const KDL::Chain& chain, const std::string& sensor, SensorChain& c) {
+  // KDL's segment: pose(q) = joint.pose(q) * f, where joint.pose(q) is a rotation about the
+  // joint's axis or a translation along it, at the joint's origin, and f = pose(0) with the
+  // joint at zero taken out. Fixed segments and the origins fold into the transforms between.
+  KDL::Frame pending = KDL::Frame::Identity();  // fixed transform since the last moving joint
+  for (const auto& segment : chain.segments) {
+    const KDL::Joint& joint = segment.getJoint();
+    if (joint.getType() == KDL::Joint::None) {
+      pending = pending * segment.pose(0.0);
+      continue;
+    }
+    const KDL::Frame at_origin = pending * KDL::Frame(joint.JointOrigin());
+    ChainJoint moving;
+    moving.before = toTransform<Transform>(at_origin);
+    moving.axis = toEigen(joint.JointAxis()).normalized();
+    moving.revolute = isRevolute(joint.getType());
+    // The rest of the segment: from the moved joint frame to the segment's tip.
+    pending = KDL::Frame(joint.JointOrigin()).Inverse() * segment.pose(0.0);
+    // A joint with a scale or an offset (never made by kdl_parser) would move otherwise.
+    for (const double q : {0.37, -1.3}) {
+      const KDL::Frame expected = segment.pose(q);
+      const KDL::Frame moved =
+          KDL::Frame(joint.JointOrigin()) *
+          (moving.revolute ? KDL::Frame(KDL::Rotation::Rot2(joint.JointAxis(), q))
+                           : KDL::Frame(joint.JointAxis() * (q / joint.JointAxis().Norm()))) *
+          pending;
+      if (!KDL::Equal(expected, moved, 1e-9)) {
+        throw KinematicsError("sensor '" + sensor + "': joint '" + joint.getName() +
+                              "' has a scale or offset, which is not supported");
+      }
+    }
+    c.joints.push_back(moving);
+  }
+  c.after = toTransform<Transform>(pending);
+}
+
 void SensorKinematics::update(const Eigen::VectorXd& q) {
-  // One pass over each chain gives both the sensor frame and the Jacobian, with KDL's own
-  // segment poses and twists (as ChainJntToJacSolver, without computing the chain twice).
   for (std::size_t s = 0; s < chains_.size(); ++s) {
     auto& c = chains_[s];
-    for (std::size_t k = 0; k < c.joint_index.size(); ++k) c.q(k) = q(c.joint_index[k]);
-    KDL::Frame pose = KDL::Frame::Identity();
-    unsigned int k = 0;
-    for (unsigned int i = 0; i < c.chain.getNrOfSegments(); ++i) {
-      const KDL::Segment& segment = c.chain.getSegment(i);
-      if (segment.getJoint().getType() == KDL::Joint::Fixed) {
-        pose = pose * segment.pose(0.0);
-        continue;
+    Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+    for (std::size_t k = 0; k < c.joints.size(); ++k) {
+      ChainJoint& joint = c.joints[k];
+      translation += rotation * joint.before.translation;
+      if (joint.before.turns) rotation = rotation * joint.before.rotation;
+      joint.world_axis = rotation * joint.axis;
+      joint.world_origin = translation;
+      const double position = q(c.joint_index[k]);
+      if (joint.revolute) {
+        rotation = rotation * Eigen::AngleAxisd(position, joint.axis).toRotationMatrix();
+      } else {
+        translation += position * joint.world_axis;
       }
-      c.unit_twists[k] = pose.M * segment.twist(c.q(k), 1.0);
-      pose = pose * segment.pose(c.q(k));
-      c.tips[k] = pose.p;
-      ++k;
     }
-    for (int r = 0; r < 3; ++r) c.position(r) = pose.p(r);
-    const KDL::Vector n =
-        pose.M * KDL::Vector(c.normal_axis.x(), c.normal_axis.y(), c.normal_axis.z());
-    c.normal = Eigen::Vector3d(n.x(), n.y(), n.z());
+    translation += rotation * c.after.translation;
+    if (c.after.turns) rotation = rotation * c.after.rotation;
+    c.position = translation;
+    c.normal = rotation * c.normal_axis;
     auto rows = jacobian_.middleRows<3>(3 * static_cast<Eigen::Index>(s));
     rows.setZero();
-    for (std::size_t m = 0; m < c.joint_index.size(); ++m) {
-      // The linear velocity of the sensor point: the twist moved from its tip to the sensor.
-      const KDL::Twist column = c.unit_twists[m].RefPoint(pose.p - c.tips[m]);
-      rows.col(c.joint_index[m]) = Eigen::Vector3d(column.vel.x(), column.vel.y(), column.vel.z());
+    for (std::size_t k = 0; k < c.joints.size(); ++k) {
+      // The linear velocity of the sensor point for a unit velocity of joint k.
+      const ChainJoint& joint = c.joints[k];
+      rows.col(c.joint_index[k]) = joint.revolute
+                                       ? joint.world_axis.cross(c.position - joint.world_origin)
+                                       : joint.world_axis;
     }
   }
 }

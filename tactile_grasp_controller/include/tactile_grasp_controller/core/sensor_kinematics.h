@@ -2,14 +2,16 @@
 // link, or a parent link followed by the sensor's fixed origin), its forward kinematics
 // (contact point and normal) and the stacked sensor Jacobian of eq. (5), mapped onto the
 // controller's joint order.
+//
+// kdl_parser builds the chains; update() then evaluates each one in a form reduced from KDL's
+// segments when it is built: the fixed transforms between moving joints multiplied out, each
+// joint a rotation about or a translation along its axis. That is what KDL's solvers compute
+// (the tests hold it to ChainFkSolverPos_recursive and ChainJntToJacSolver), in fixed-size
+// Eigen inside this library: a third of the instructions of KDL's segment-by-segment walk,
+// which also spread the real-time cycle over another shared library.
 #pragma once
 
 #include <Eigen/Core>
-#include <kdl/chain.hpp>
-#include <kdl/chainfksolverpos_recursive.hpp>
-#include <kdl/chainjnttojacsolver.hpp>
-#include <kdl/jacobian.hpp>
-#include <kdl/jntarray.hpp>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -17,6 +19,10 @@
 #include <vector>
 
 #include "tactile_grasp_controller/core/parameters.h"
+
+namespace KDL {
+class Chain;
+}
 
 namespace tactile_grasp_controller::core {
 
@@ -61,18 +67,34 @@ class SensorKinematics {
   const JointLimits& limits(std::size_t joint) const { return limits_[joint]; }
 
  private:
+  // A rigid transform: x_parent = rotation * x_child + translation.
+  struct Transform {
+    Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+    bool turns = false;  // rotation is not the identity (most URDF origins do not turn)
+  };
+  // A moving joint of a chain: the frame before it is the previous joint's moved frame (or the
+  // base) times `before`; the joint turns that frame about `axis` through its origin, or moves
+  // it along `axis`, by its position.
+  struct ChainJoint {
+    Transform before;
+    Eigen::Vector3d axis;  // unit, in the joint's frame
+    bool revolute = true;
+    // Filled by update(): the axis and the joint frame's origin in the base frame.
+    Eigen::Vector3d world_axis = Eigen::Vector3d::Zero();
+    Eigen::Vector3d world_origin = Eigen::Vector3d::Zero();
+  };
   struct SensorChain {
-    KDL::Chain chain;
-    KDL::JntArray q;
-    // Per movable joint, filled by update(): its twist for a unit joint velocity (world frame,
-    // reference point at its segment's tip) and that tip.
-    std::vector<KDL::Twist> unit_twists;
-    std::vector<KDL::Vector> tips;
-    std::vector<int> joint_index;  // for each movable chain joint, its controller index
+    std::vector<ChainJoint> joints;
+    Transform after;               // from the last joint's moved frame to the sensor frame
+    std::vector<int> joint_index;  // for each moving chain joint, its controller index
     Eigen::Vector3d normal_axis;
     Eigen::Vector3d position = Eigen::Vector3d::Zero();
     Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   };
+
+  // Builds c.joints and c.after from the KDL chain of `sensor` (non-real-time).
+  static void reduce(const KDL::Chain& chain, const std::string& sensor, SensorChain& c);
 
   std::size_t joint_count_ = 0;
   std::vector<SensorChain> chains_;
