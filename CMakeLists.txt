@@ -241,6 +241,8 @@ install(DIRECTORY tactile_grasp_controller/include/ DESTINATION ${CATKIN_GLOBAL_
 set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../../..")
 install(TARGETS _core LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
 install(DIRECTORY config launch urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY tactile_labjack_driver/udev DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}
+  USE_SOURCE_PERMISSIONS)
 catkin_install_python(PROGRAMS tactile_labjack_driver/nodes/labjack_publisher.py
   tactile_grasp_controller/nodes/swap_controller.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 if(TGC_HAVE_ROS_CONTROL)

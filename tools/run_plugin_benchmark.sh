@@ -17,6 +17,9 @@ for ns in tactile_controller plain_jtc; do
   rosparam set "$ns/constraints" "{goal_time: 0.5, stopped_velocity_tolerance: 0.0}"
 done
 rosparam load config/tiago_gripper.yaml tactile_controller/grasp
+# HOLD: in phase III the force law runs in every cycle (FINISH, once settled, freezes the
+# joints and skips it).
+rosparam set tactile_controller/grasp/mode hold
 [ -n "${TGC_BENCH_PARAMS:-}" ] && eval "$TGC_BENCH_PARAMS"  # e.g. a parameter to vary
 if [ $# -gt 0 ]; then
   "$binary" "$@"

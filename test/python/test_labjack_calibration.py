@@ -1,8 +1,12 @@
 """The calibration procedures against numpy and known answers, and `tactile-labjack` on the
 fake bench (simulated load cells and clock: the 30 s holds take no time)."""
 
+import tempfile
+from pathlib import Path
+
 import numpy as np
 import pytest
+import yaml
 from tactile_labjack_driver.calibration import load_calibration
 from tactile_labjack_driver.daq import FakeLoadCells
 
@@ -170,7 +174,19 @@ def test_sensitivity_with_nothing_heavy_enough_exits_1(tmp_path, capsys):
     path = tmp_path / "calibration.yaml"
     args = ["--device", "fake", "--calibration", str(path)]
     assert cli.main(["scale", "--sensor", "left", *args]) == 0
-    code = cli.main(["sensitivity", "--scripted", "--sensor", "left", "--coins", "1c", *args])
+    code = cli.main(
+        [
+            "sensitivity",
+            "--scripted",
+            "--sensor",
+            "left",
+            "--coins",
+            "1c",
+            "--threshold",
+            "0.21",
+            *args,
+        ]
+    )
     assert code == 1
     assert "no load stayed above f_theta" in capsys.readouterr().out
 
@@ -200,7 +216,103 @@ def test_an_unknown_sensor_is_named(tmp_path, capsys):
 
 
 def test_the_fake_bench_never_writes_over_the_robots_calibration(tmp_path, monkeypatch):
+    robot = cli.robot_calibration_path()
+    before = robot.read_bytes()
     monkeypatch.chdir(tmp_path)
     assert cli.main(["scale", "--device", "fake", "--sensor", "left"]) == 0
     assert (tmp_path / cli.FAKE_CALIBRATION).exists()
-    assert not (tmp_path / cli.ROBOT_CALIBRATION).exists()
+    assert robot.read_bytes() == before
+
+
+def test_bias_before_scale_gives_the_same_threshold_and_sensitivity_as_scale_first(
+    tmp_path, capsys
+):
+    results = {}
+    for order in (("scale", "bias"), ("bias", "scale")):
+        path = tmp_path / f"{order[0]}_first.yaml"
+        common = ["--device", "fake", "--calibration", str(path)]
+        for step in order:
+            if step == "bias":
+                assert cli.main(["bias", "--readings", "10000", *common]) == 0
+            else:
+                for sensor in ("left", "right"):
+                    assert cli.main(["scale", "--sensor", sensor, *common]) == 0
+        calibration = load_calibration(path)
+        thresholds = [s.noise_threshold for s in calibration.sensors]
+        assert all(0.1 < t < 0.3 for t in thresholds), (order, thresholds)  # N, not V
+        capsys.readouterr()
+        assert cli.main(["sensitivity", "--scripted", *common]) == 0
+        out = capsys.readouterr().out
+        results[order] = [
+            float(x.split(":")[1].split()[0])
+            for x in out.splitlines()
+            if x.startswith("first-touch sensitivity")
+        ]
+    for sensitivities in results.values():
+        assert all(0.25 < s < 0.45 for s in sensitivities), results  # before: 0.13 / 0.09 N
+
+
+def test_bias_under_the_placeholder_scale_stores_no_threshold(tmp_path, capsys):
+    path = tmp_path / "c.yaml"
+    assert (
+        cli.main(["bias", "--device", "fake", "--readings", "100", "--calibration", str(path)]) == 0
+    )
+    assert "placeholder scale" in capsys.readouterr().out
+    for sensor in load_calibration(path).sensors:
+        assert sensor.noise_threshold is None and sensor.noise_deviation > 0.0
+    code = cli.main(["sensitivity", "--scripted", "--calibration", str(path)])
+    assert code == 2
+    assert "no fitted scale" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["scale", "--sensor", "left", "--grams", "10,20,-5"], "--grams"),
+        (["scale", "--sensor", "left", "--grams", "10,nan"], "--grams"),
+        (["scale", "--sensor", "left", "--grams", "10,10"], "each weight once"),
+        (["scale", "--sensor", "left", "--readings", "0"], "--readings"),
+        (["bias", "--readings", "1"], "--readings"),
+        (["bias", "--margin", "0.5"], "--margin"),
+        (["sensitivity", "--threshold", "0"], "--threshold"),
+        (["sensitivity", "--hold", "-1"], "--hold"),
+        (["sensitivity", "--grams", "5,0"], "--grams"),
+    ],
+)
+def test_every_argument_is_checked_before_any_reading(tmp_path, capsys, monkeypatch, argv, message):
+    monkeypatch.setattr(cli, "_open_device", lambda *a: pytest.fail("a reading was taken"))
+    code = cli.main([*argv, "--device", "fake", "--calibration", str(tmp_path / "c.yaml")])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "c.yaml").exists()
+
+
+def test_scripted_with_the_real_device_is_refused(tmp_path, capsys):
+    code = cli.main(["sensitivity", "--scripted", "--device", "u6", "--calibration", "x.yaml"])
+    assert code == 2
+    assert "--scripted" in capsys.readouterr().err
+
+
+def test_a_write_failure_is_one_line_and_keeps_the_readings(tmp_path, capsys, monkeypatch):
+    # /proc takes no new file, not even from root; the rescue then goes to the temporary
+    # directory (here the test's).
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    target = Path("/proc/labjack_calibration.yaml")
+    code = cli.main(["bias", "--device", "fake", "--readings", "50", "--calibration", str(target)])
+    assert code == 2
+    err = [x for x in capsys.readouterr().err.splitlines() if x.startswith("tactile-labjack")]
+    assert len(err) == 1 and err[0].startswith(f"tactile-labjack: cannot write {target}")
+    rescue = Path(err[0].split(" are in ")[1])
+    assert rescue.parent == tmp_path
+    saved = yaml.safe_load(rescue.read_text())
+    assert len(saved["readings"]["unloaded_volts"]) == 50
+    assert [s["name"] for s in saved["sensors"]] == ["left", "right"]
+
+
+def test_the_robots_calibration_is_the_packages_whatever_the_current_directory(
+    tmp_path, monkeypatch
+):
+    monkeypatch.chdir(tmp_path)
+    repository = Path(__file__).resolve().parents[2]
+    assert cli.robot_calibration_path() == repository / "config" / "labjack_calibration.yaml"

@@ -3,9 +3,11 @@ Exodriver, a stand-in for the USB device (the only fake: the hardware), the cali
 and the acquisition loop on a simulated clock."""
 
 import itertools
+import struct
 import subprocess
 import sys
 import types
+from pathlib import Path
 
 import LabJackPython
 import pytest
@@ -41,19 +43,39 @@ class FakeU6Device:
     """The USB device behind u6.U6: what LabJackPython would get from the hardware. Its
     method names are LabJackPython's."""
 
-    def __init__(self, log, open_error=None, read_error=None, raw=(100, 200)):
+    def __init__(
+        self,
+        log,
+        open_error=None,
+        read_error=None,
+        raw=(100, 200),
+        config_error=None,
+        calibration_error=None,
+        usb=None,
+    ):
         self.log, self.open_error, self.read_error, self.raw = log, open_error, read_error, raw
+        self.config_error, self.calibration_error = config_error, calibration_error
+        # The USB interface, shared by every U6 object: claimed by an open handle until closed,
+        # as the kernel does.
+        self.usb = usb if usb is not None else {"claimed": False}
 
     def open(self, loadCalibration=True):  # noqa: N803
         self.log.append(("open", loadCalibration))
         if self.open_error:
             raise self.open_error
+        if self.usb["claimed"]:
+            raise LabJackPython.NullHandleException("Device access or claim error. Please check")
+        self.usb["claimed"] = True
 
     def configU6(self):  # noqa: N802
         self.log.append(("configU6",))
+        if self.config_error:
+            raise self.config_error
 
     def getCalibrationData(self):  # noqa: N802
         self.log.append(("getCalibrationData",))
+        if self.calibration_error:
+            raise self.calibration_error
 
     def getFeedback(self, *commands):  # noqa: N802
         self.log.append(("getFeedback", commands))
@@ -67,6 +89,7 @@ class FakeU6Device:
 
     def close(self):
         self.log.append(("close",))
+        self.usb["claimed"] = False
 
 
 def fake_u6(log, **device):
@@ -110,6 +133,47 @@ def test_u6_open_failures_each_have_one_clear_message(error, message):
         device.open()
 
 
+@pytest.mark.parametrize(
+    "failure",
+    [
+        dict(config_error=IndexError("list index out of range")),  # no answer to configU6
+        dict(config_error=LabJackPython.LabJackException(-1, "timeout")),
+        dict(calibration_error=struct.error("unpack requires a buffer of 8 bytes")),
+    ],
+)
+def test_a_u6_that_opens_part_way_is_closed_and_the_next_open_succeeds(failure):
+    log, usb = [], {"claimed": False}
+    broken = LabJackU6(u6_module=fake_u6(log, usb=usb, **failure))
+    with pytest.raises(DaqError) as raised:
+        broken.open()
+    message = str(raised.value)
+    assert "\n" not in message and "LabJack U6" in message
+    assert log[-1] == ("close",) and not usb["claimed"]
+    # The device answers again: a new open claims it (before the fix: "permission denied").
+    healthy = LabJackU6(u6_module=fake_u6(log, usb=usb))
+    healthy.open()
+    assert healthy.read_volts()
+
+
+@pytest.mark.parametrize(
+    "error", [IndexError("list index out of range"), struct.error("short read"), OSError(5, "EIO")]
+)
+def test_any_error_during_a_read_is_one_line_and_closes_the_device(error):
+    log = []
+    device = LabJackU6(u6_module=fake_u6(log, read_error=error))
+    device.open()
+    with pytest.raises(DaqError, match="USB error reading the LabJack U6: ") as raised:
+        device.read_volts()
+    assert "\n" not in str(raised.value)
+    assert log[-1] == ("close",)
+
+
+def test_the_permission_error_points_to_the_udev_rule():
+    denied = LabJackPython.NullHandleException("Device access or claim error. Please check")
+    with pytest.raises(DaqError, match=r"udev/install_udev_rule\.sh"):
+        LabJackU6(u6_module=fake_u6([], open_error=denied)).open()
+
+
 def test_a_usb_error_during_a_read_closes_the_device_and_says_so():
     log = []
     device = LabJackU6(u6_module=fake_u6(log, read_error=LabJackPython.LabJackException(-1, "x")))
@@ -149,7 +213,10 @@ def test_the_calibration_file_round_trips_atomically_and_keeps_the_previous_one(
     path = tmp_path / "calibration.yaml"
     first = Calibration([SensorCalibration("left", 0, 40.0, 0.01), SensorCalibration("right", 2)])
     save_calibration(first, path)
-    second = Calibration([SensorCalibration("left", 0, 41.0, 0.02, noise_threshold=0.21)])
+    sensor = SensorCalibration("left", 0)
+    sensor.set_noise(0.02, 0.21 / 41.0)
+    sensor.set_scale(41.0, 0.02, "2026-12-14")
+    second = Calibration([sensor])
     save_calibration(second, path)
     assert load_calibration(path) == second
     assert load_calibration(tmp_path / "calibration.yaml.previous") == first
@@ -172,6 +239,25 @@ def test_the_calibration_file_round_trips_atomically_and_keeps_the_previous_one(
         ("sensors:\n- {name: left, channel: 0, colour: red}\n", "unknown keys"),
         ("sensors:\n- {name: a, channel: 0}\n- {name: a, channel: 2}\n", "duplicates"),
         ("sensors:\n- {name: a, channel: 0, noise_threshold: -1}\n", "noise_threshold"),
+        ("sensors:\n- {name: left, channel: false}\n", "channel"),
+        ("sensors:\n- {name: left, channel: true}\n", "channel"),
+        ("sensors:\n- {name: null, channel: 0}\n", "name"),
+        ("sensors:\n- {name: 7, channel: 0}\n", "name"),
+        ("sensors:\n- {name: left, channel: 0, scale: yes}\n", "scale"),
+        ("sensors:\n- {name: left, channel: 0, bias: '0.1'}\n", "bias"),
+        # A threshold under the placeholder scale is in volts, not newtons.
+        ("sensors:\n- {name: left, channel: 0, noise_threshold: 3.7e-5}\n", "placeholder"),
+        # A threshold computed under another scale than the file's.
+        (
+            "sensors:\n- {name: left, channel: 0, scale: 6000, scale_date: 2026-12-14, "
+            "noise_threshold: 0.2, threshold_scale: 5000}\n",
+            "computed under scale 5000",
+        ),
+        (
+            "sensors:\n- {name: left, channel: 0, scale: 6000, scale_date: 2026-12-14, "
+            "noise_threshold: 0.2}\n",
+            "computed under scale None",
+        ),
     ],
 )
 def test_a_bad_calibration_file_names_what_is_wrong(tmp_path, text, message):
@@ -179,6 +265,27 @@ def test_a_bad_calibration_file_names_what_is_wrong(tmp_path, text, message):
     path.write_text(text)
     with pytest.raises(CalibrationError, match=message):
         load_calibration(path)
+
+
+def test_the_file_keeps_its_mode_and_a_new_one_is_world_readable(tmp_path):
+    path = tmp_path / "calibration.yaml"
+    save_calibration(default_calibration(), path)
+    assert path.stat().st_mode & 0o777 == 0o644  # mkstemp's 0600 would lock out the node
+    path.chmod(0o640)
+    save_calibration(default_calibration(), path)
+    assert path.stat().st_mode & 0o777 == 0o640
+
+
+def test_the_threshold_follows_the_scale_and_is_never_stored_in_volts():
+    sensor = SensorCalibration("left", 0)
+    sensor.set_noise(15e-6, 37e-6)  # bias first, as on a new bench
+    assert sensor.noise_threshold is None and sensor.noise_deviation == 37e-6
+    sensor.set_scale(6000.0, 14e-6, "2026-12-14")
+    assert sensor.noise_threshold == pytest.approx(37e-6 * 6000.0)
+    assert sensor.threshold_scale == 6000.0
+    sensor.set_scale(-5000.0, 14e-6, "2026-12-15")  # a new fit: the threshold follows
+    assert sensor.noise_threshold == pytest.approx(37e-6 * 5000.0)
+    sensor.validate()
 
 
 def test_a_missing_calibration_file_is_a_calibration_error(tmp_path):
@@ -270,3 +377,20 @@ def test_the_default_calibration_is_tiagos_two_bridges():
     calibration = default_calibration()
     assert calibration.names == ["left", "right"]
     assert calibration.channels == (0, 2)
+
+
+def test_the_udev_rule_installs_for_the_u6(tmp_path):
+    script = (
+        Path(__file__).resolve().parents[2] / "tactile_labjack_driver/udev/install_udev_rule.sh"
+    )
+    run = subprocess.run(
+        ["bash", str(script)],
+        env={"UDEV_RULES_DIR": str(tmp_path), "PATH": "/usr/bin:/bin"},
+        capture_output=True,
+        text=True,
+    )
+    assert run.returncode == 0, run.stderr
+    rule = (tmp_path / "90-labjack-u6.rules").read_text()
+    # LabJack's USB vendor id and the U6's product id.
+    assert 'ATTRS{idVendor}=="0cd5"' in rule and 'ATTRS{idProduct}=="0006"' in rule
+    assert (tmp_path / "90-labjack-u6.rules").stat().st_mode & 0o777 == 0o644

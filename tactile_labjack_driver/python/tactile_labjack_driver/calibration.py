@@ -2,7 +2,13 @@
 
 force = scale * (volts - bias): `bias` is the unloaded reading (V), `scale` the slope of the
 least-squares fit of known loads (N/V). The file is YAML; it is written atomically (a temporary
-file renamed over it) and the previous version is kept next to it as `<name>.previous`.
+file renamed over it, with the old file's mode and owner, 0644 when new) and the previous
+version is kept next to it as `<name>.previous`.
+
+The noise threshold is measured in volts (`noise_deviation`, by `tactile-labjack bias`) and
+is a force only under a fitted scale: `noise_threshold` [N] is stored together with the scale
+it was computed under (`threshold_scale`), recomputed when `scale` fits a new one, never
+stored under the placeholder scale, and a file in which the two disagree is refused.
 """
 
 from __future__ import annotations
@@ -10,6 +16,7 @@ from __future__ import annotations
 import math
 import os
 import shutil
+import stat
 import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -25,24 +32,68 @@ class CalibrationError(ValueError):
 class SensorCalibration:
     name: str  # the sensor's name in the tactile message (the controller maps by it)
     channel: int  # positive AIN of the differential pair
-    scale: float = 1.0  # N/V
+    scale: float = 1.0  # N/V; the placeholder 1 until `scale_date` says it was fitted
     bias: float = 0.0  # V, unloaded reading
-    noise_threshold: float | None = None  # N, recommended f_theta from `bias`
+    noise_threshold: float | None = None  # N, recommended f_theta (only under a fitted scale)
+    scale_date: str | None = None  # ISO date of the scale fit; None: the placeholder scale
+    noise_deviation: float | None = None  # V, margin x the largest unloaded deviation
+    threshold_scale: float | None = None  # N/V, the scale noise_threshold was computed under
 
     def validate(self) -> None:
         where = f"sensors[{self.name}]"
-        if not self.name:
-            raise CalibrationError("sensors[].name: empty")
-        if not isinstance(self.channel, int) or self.channel < 0 or self.channel % 2:
+        if not isinstance(self.name, str) or not self.name:
+            raise CalibrationError(f"sensors[].name: a non-empty string, got {self.name!r}")
+        if (
+            not isinstance(self.channel, int)
+            or isinstance(self.channel, bool)
+            or self.channel < 0
+            or self.channel % 2
+        ):
             raise CalibrationError(f"{where}.channel: an even AIN number, got {self.channel!r}")
         if not (math.isfinite(self.scale) and self.scale != 0.0):
             raise CalibrationError(f"{where}.scale: a finite non-zero N/V, got {self.scale!r}")
         if not math.isfinite(self.bias):
             raise CalibrationError(f"{where}.bias: a finite voltage, got {self.bias!r}")
-        if self.noise_threshold is not None and not (
-            math.isfinite(self.noise_threshold) and self.noise_threshold > 0.0
+        for key, unit in (("noise_threshold", "N"), ("noise_deviation", "V")):
+            value = getattr(self, key)
+            if value is not None and not (math.isfinite(value) and value > 0.0):
+                raise CalibrationError(f"{where}.{key}: > 0 {unit}, got {value!r}")
+        if self.noise_threshold is None:
+            return
+        if self.scale_date is None:
+            raise CalibrationError(
+                f"{where}.noise_threshold: stored under the placeholder scale (no scale_date), so "
+                "it is not in newtons: run `tactile-labjack scale`, then `bias`"
+            )
+        if self.threshold_scale is None or not math.isclose(
+            self.threshold_scale, self.scale, rel_tol=1e-9
         ):
-            raise CalibrationError(f"{where}.noise_threshold: > 0 N, got {self.noise_threshold!r}")
+            raise CalibrationError(
+                f"{where}.noise_threshold: computed under scale {self.threshold_scale!r} N/V, "
+                f"but the scale is {self.scale!r} N/V: run `tactile-labjack bias` again"
+            )
+
+    @property
+    def scaled(self) -> bool:
+        """The scale was fitted (not the placeholder)."""
+        return self.scale_date is not None
+
+    def set_scale(self, scale: float, bias: float, date: str) -> None:
+        """A new fit; the noise threshold follows it (it is a deviation in volts times it)."""
+        self.scale, self.bias, self.scale_date = scale, bias, date
+        self._derive_threshold()
+
+    def set_noise(self, bias: float, deviation: float) -> None:
+        """A new unloaded measurement: the bias and margin x the largest deviation (V)."""
+        self.bias, self.noise_deviation = bias, deviation
+        self._derive_threshold()
+
+    def _derive_threshold(self) -> None:
+        if self.scaled and self.noise_deviation is not None:
+            self.noise_threshold = self.noise_deviation * abs(self.scale)
+            self.threshold_scale = self.scale
+        else:
+            self.noise_threshold = self.threshold_scale = None
 
     def newtons(self, volts: float) -> float:
         return self.scale * (volts - self.bias)
@@ -89,7 +140,16 @@ def load_calibration(path: str | os.PathLike) -> Calibration:
         raise CalibrationError(f"calibration file {path} is not YAML: {error}") from error
     if not isinstance(data, dict) or not isinstance(data.get("sensors"), list):
         raise CalibrationError(f"{path}: expected a mapping with a 'sensors' list")
-    known = {"name", "channel", "scale", "bias", "noise_threshold"}
+    known = {
+        "name",
+        "channel",
+        "scale",
+        "bias",
+        "noise_threshold",
+        "scale_date",
+        "noise_deviation",
+        "threshold_scale",
+    }
     sensors = []
     for index, entry in enumerate(data["sensors"]):
         if not isinstance(entry, dict):
@@ -100,15 +160,16 @@ def load_calibration(path: str | os.PathLike) -> Calibration:
         try:
             sensors.append(
                 SensorCalibration(
-                    name=str(entry["name"]),
+                    name=entry["name"],
                     channel=entry["channel"],
-                    scale=float(entry.get("scale", 1.0)),
-                    bias=float(entry.get("bias", 0.0)),
-                    noise_threshold=(
-                        None
-                        if entry.get("noise_threshold") is None
-                        else float(entry["noise_threshold"])
-                    ),
+                    scale=_number(entry, "scale", 1.0),
+                    bias=_number(entry, "bias", 0.0),
+                    noise_threshold=_number(entry, "noise_threshold", None),
+                    scale_date=None
+                    if entry.get("scale_date") is None
+                    else str(entry["scale_date"]),
+                    noise_deviation=_number(entry, "noise_deviation", None),
+                    threshold_scale=_number(entry, "threshold_scale", None),
                 )
             )
         except KeyError as error:
@@ -118,6 +179,16 @@ def load_calibration(path: str | os.PathLike) -> Calibration:
     calibration = Calibration(sensors)
     calibration.validate()
     return calibration
+
+
+def _number(entry: dict, key: str, default):
+    """entry[key] as a float (a YAML bool or text is refused), or the default if absent."""
+    value = entry.get(key)
+    if value is None:
+        return default
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise CalibrationError(f"{key}: a number, got {value!r}")
+    return float(value)
 
 
 def save_calibration(calibration: Calibration, path: str | os.PathLike) -> Path:
@@ -133,7 +204,13 @@ def save_calibration(calibration: Calibration, path: str | os.PathLike) -> Path:
             stream.write(text)
             stream.flush()
             os.fsync(stream.fileno())
-        if path.exists():  # copied, so that `path` itself is never missing
+        # mkstemp makes 0600: the file keeps the old one's mode and owner (a calibration run
+        # with sudo must not lock out the node), 0644 when new.
+        previous = path.stat() if path.exists() else None
+        os.chmod(temporary, stat.S_IMODE(previous.st_mode) if previous else 0o644)
+        if previous is not None and os.geteuid() == 0:
+            os.chown(temporary, previous.st_uid, previous.st_gid)
+        if previous is not None:  # copied, so that `path` itself is never missing
             shutil.copy2(path, path.with_name(path.name + ".previous"))
         os.replace(temporary, path)
     except BaseException:

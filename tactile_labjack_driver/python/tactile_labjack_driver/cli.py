@@ -12,11 +12,15 @@ procedures can be tried without hardware; `sensitivity --scripted` needs no pers
 from __future__ import annotations
 
 import argparse
+import datetime
+import math
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+import yaml
 from tqdm import tqdm
 
 from . import procedures
@@ -29,9 +33,28 @@ from .calibration import (
 from .daq import DaqError, FakeLoadCells
 from .labjack_u6 import LabJackU6
 
-# Where the robot's launch file looks, and where the fake bench writes (never over the real one).
-ROBOT_CALIBRATION = Path("config/labjack_calibration.yaml")
+# Where the fake bench writes (in the current directory, never over the robot's).
 FAKE_CALIBRATION = Path("out/fake_labjack_calibration.yaml")
+PACKAGE = "tactile_grasp_controller"
+
+
+def robot_calibration_path() -> Path:
+    """The file launch/tiago_tactile_gripper.launch reads: the package's
+    config/labjack_calibration.yaml, found through ROS (rospkg) or, from a source tree, next
+    to this module; never relative to the current directory."""
+    try:
+        import rospkg
+
+        return Path(rospkg.RosPack().get_path(PACKAGE)) / "config" / "labjack_calibration.yaml"
+    except Exception:  # rospkg missing, or the package not on ROS_PACKAGE_PATH
+        pass
+    for parent in Path(__file__).resolve().parents:
+        manifest = parent / "package.xml"
+        if manifest.exists() and f"<name>{PACKAGE}</name>" in manifest.read_text():
+            return parent / "config" / "labjack_calibration.yaml"
+    raise CalibrationError(
+        f"cannot find the {PACKAGE} package (source its workspace): give --calibration"
+    )
 
 
 def _open_device(args, calibration):
@@ -64,10 +87,11 @@ def _prompt(message: str) -> None:
 
 def run_bias(args) -> int:
     calibration = _load(args.calibration)
-    if any(s.scale == 1.0 for s in calibration.sensors):
+    unscaled = [s.name for s in calibration.sensors if not s.scaled]
+    if unscaled:
         print(
-            "warning: a sensor still has the placeholder scale 1 N/V, so the threshold below "
-            "is in volts, not newtons: run `tactile-labjack scale` first"
+            f"note: {', '.join(unscaled)} still have the placeholder scale: their noise is kept "
+            "in volts and becomes a threshold in newtons when `tactile-labjack scale` fits them"
         )
     device, _ = _open_device(args, calibration)
     rows = np.empty((args.readings, len(calibration.sensors)))
@@ -77,24 +101,24 @@ def run_bias(args) -> int:
     finally:
         device.close()
     stats = procedures.bias_statistics(
-        rows, calibration.names, [s.scale for s in calibration.sensors], args.margin
+        rows, calibration.names, [abs(s.scale) for s in calibration.sensors], args.margin
     )
+    for sensor, s in zip(calibration.sensors, stats, strict=True):
+        sensor.set_noise(s.mean, args.margin * s.max_deviation)
     print(f"\nTable I ({args.readings} unloaded readings, V)")
     print("| sensor | mean | std | max | recommended f_theta [N] |")
     print("| --- | --- | --- | --- | --- |")
-    for s in stats:
-        print(
-            f"| {s.name} | {s.mean:.6g} | {s.std:.6g} | {s.max:.6g} | "
-            f"{s.recommended_threshold:.3f} |"
-        )
-    threshold = max(s.recommended_threshold for s in stats)
-    print(f"\nRule: {procedures.THRESHOLD_RULE}, margin {args.margin}.")
-    print(f"Controller noise_threshold (one for all sensors, the largest): {threshold:.4g} N")
     for sensor, s in zip(calibration.sensors, stats, strict=True):
-        sensor.bias = s.mean
-        sensor.noise_threshold = s.recommended_threshold
-    print(f"biases written to {save_calibration(calibration, args.calibration)}")
-    return 0
+        threshold = f"{sensor.noise_threshold:.3f}" if sensor.scaled else "(no scale yet)"
+        print(f"| {s.name} | {s.mean:.6g} | {s.std:.6g} | {s.max:.6g} | {threshold} |")
+    print(f"\nRule: {procedures.THRESHOLD_RULE}, margin {args.margin}.")
+    thresholds = [s.noise_threshold for s in calibration.sensors if s.noise_threshold]
+    if thresholds:
+        print(
+            "Controller noise_threshold (one for all sensors, the largest): "
+            f"{max(thresholds):.4g} N"
+        )
+    return _save(calibration, args.calibration, "biases", {"unloaded_volts": rows.tolist()})
 
 
 def _average(device, readings, index, label):
@@ -131,9 +155,39 @@ def run_scale(args) -> int:
         print(f"| {grams:g} | {load:.4f} | {v:.6g} | {r:+.4f} |")
     print(f"R^2 = {fit.r_squared:.6f}")
     sensor = calibration.sensors[index]
-    sensor.scale, sensor.bias = fit.scale, fit.bias
-    print(f"scale and bias written to {save_calibration(calibration, args.calibration)}")
-    return 0
+    sensor.set_scale(fit.scale, fit.bias, datetime.date.today().isoformat())
+    if sensor.noise_threshold is not None:
+        print(f"noise threshold under the new scale: {sensor.noise_threshold:.4g} N")
+    readings = {"sensor": args.sensor, "grams": [0.0, *args.grams], "volts": volts}
+    return _save(calibration, args.calibration, "scale and bias", readings)
+
+
+def _save(calibration, path: Path, what: str, readings: dict) -> int:
+    """Writes the calibration; if that fails, one line, and the results with the readings go
+    next to it (or to the temporary directory) so that the work is not lost."""
+    try:
+        print(f"{what} written to {save_calibration(calibration, path)}")
+        return 0
+    except OSError as error:
+        stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
+        document = {
+            "sensors": [vars(s) for s in calibration.sensors],
+            "readings": readings,
+        }
+        for directory in (path.parent, Path(tempfile.gettempdir())):
+            rescue = directory / f"{path.name}.unsaved-{stamp}.yaml"
+            try:
+                rescue.write_text(yaml.safe_dump(document, sort_keys=False))
+            except OSError:
+                continue
+            print(
+                f"tactile-labjack: cannot write {path} ({error.strerror or error}); the results "
+                f"and readings are in {rescue}",
+                file=sys.stderr,
+            )
+            return 2
+        print(f"tactile-labjack: cannot write {path} ({error.strerror or error})", file=sys.stderr)
+        return 2
 
 
 def _sensitivity_of(args, device, clock, calibration, index, threshold, masses):
@@ -178,11 +232,22 @@ def run_sensitivity(args) -> int:
     calibration = _load(args.calibration)
     names = args.sensor.split(",") if args.sensor else calibration.names
     indices = [_sensor_index(calibration, name) for name in names]
+    unscaled = [calibration.names[i] for i in indices if not calibration.sensors[i].scaled]
+    if unscaled:
+        raise CalibrationError(
+            f"{', '.join(unscaled)}: no fitted scale, so no force to compare: run "
+            "`tactile-labjack scale` first"
+        )
     # The controller uses one f_theta for all sensors: the largest recommended one.
     recommended = [s.noise_threshold for s in calibration.sensors if s.noise_threshold]
-    threshold = args.threshold or (max(recommended) if recommended else 0.21)
-    if args.scripted:
-        args.device = "fake"
+    if args.threshold is not None:
+        threshold = args.threshold
+    elif recommended:
+        threshold = max(recommended)
+    else:
+        raise CalibrationError(
+            "no noise threshold in the calibration: run `tactile-labjack bias`, or give --threshold"
+        )
     masses = (
         [(f"{g:g} g", g * 1e-3) for g in args.grams]
         if args.grams
@@ -227,11 +292,12 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=__doc__.split("\n\n", 1)[1],
     )
     common = argparse.ArgumentParser(add_help=False)
-    common.add_argument("--device", choices=("u6", "fake"), default="u6")
+    common.add_argument("--device", choices=("u6", "fake"), help="default u6")
     common.add_argument(
         "--calibration",
         type=Path,
-        help=f"default {ROBOT_CALIBRATION}, or {FAKE_CALIBRATION} with the fake device",
+        help=f"default: the package's config/labjack_calibration.yaml (the one the launch file "
+        f"reads), or {FAKE_CALIBRATION} with the fake device",
     )
     common.add_argument("--seed", type=int, default=1, help="the fake device's noise")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -273,12 +339,42 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def validate(args) -> None:
+    """Every argument, before any reading is taken (a bad one found after a trial wastes it)."""
+
+    def positive(name, value, minimum=0.0, strict=True):
+        if value is None:
+            return
+        ok = math.isfinite(value) and (value > minimum if strict else value >= minimum)
+        if not ok:
+            raise ValueError(f"--{name}: {'>' if strict else '>='} {minimum:g}, got {value!r}")
+
+    if getattr(args, "scripted", False):
+        if args.device == "u6":
+            raise ValueError("--scripted runs the fake bench: it cannot be used with --device u6")
+        args.device = "fake"
+    args.device = args.device or "u6"
+    if hasattr(args, "readings"):
+        minimum = 2 if args.command == "bias" else 1
+        if args.readings < minimum:
+            raise ValueError(f"--readings: at least {minimum}, got {args.readings}")
+    for grams in getattr(args, "grams", None) or []:
+        positive("grams", grams)
+    if args.command == "scale" and len(set(args.grams)) != len(args.grams):
+        raise ValueError(f"--grams: each weight once, got {args.grams}")
+    positive("threshold", getattr(args, "threshold", None))
+    positive("hold", getattr(args, "hold", None))
+    positive("settle", getattr(args, "settle", None), strict=False)
+    if hasattr(args, "margin"):
+        positive("margin", args.margin, 1.0, strict=False)
+    if args.calibration is None:
+        args.calibration = FAKE_CALIBRATION if args.device == "fake" else robot_calibration_path()
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    if args.calibration is None:
-        fake = args.device == "fake" or getattr(args, "scripted", False)
-        args.calibration = FAKE_CALIBRATION if fake else ROBOT_CALIBRATION
     try:
+        validate(args)
         return args.run(args)
     except (DaqError, CalibrationError, ValueError) as error:
         print(f"tactile-labjack {args.command}: {error}", file=sys.stderr)

@@ -16,6 +16,7 @@ from types import ModuleType
 from .daq import DaqError
 
 GAIN_X1000 = 3  # +-10 mV full scale: a load-cell bridge's range
+UDEV_RULE_HINT = "sudo tactile_labjack_driver/udev/install_udev_rule.sh, in share/ when installed"
 
 
 def import_u6() -> ModuleType:
@@ -61,25 +62,18 @@ class LabJackU6:
         u6 = self._u6 or import_u6()
         self._u6 = u6
         lj = _labjack_python(u6)
+        device = None
         try:
             device = u6.U6(autoOpen=False)
             device.open(loadCalibration=False)
             device.configU6()
             device.getCalibrationData()
-        except AttributeError as error:  # LabJackPython found no liblabjackusb on import
-            raise DaqError(
-                "the LabJack Exodriver (liblabjackusb) is not installed: build it from "
-                "https://github.com/labjack/exodriver and install its udev rules"
-            ) from error
-        except lj.NullHandleException as error:
-            if "access or claim" in str(error):
-                raise DaqError(
-                    "permission denied opening the LabJack U6 (or another process holds it): "
-                    "install the Exodriver's udev rules and replug, or close the other program"
-                ) from error
-            raise DaqError("no LabJack U6 found on USB: check the cable and power") from error
-        except lj.LabJackException as error:
-            raise DaqError(f"the LabJack U6 did not answer while opening: {error}") from error
+        except Exception as error:
+            # A handle opened part-way stays claimed (every later open then reads as
+            # "permission denied"): close it whatever failed.
+            if device is not None:
+                _close_quietly(device)
+            raise _open_error(lj, error) from error
         self._device = device
         self._commands = [
             u6.AIN24(
@@ -94,7 +88,6 @@ class LabJackU6:
     def read_volts(self) -> list[float]:
         if self._device is None:
             raise DaqError("the LabJack U6 is not open")
-        lj = _labjack_python(self._u6)
         try:
             raw = self._device.getFeedback(*self._commands)
             return [
@@ -108,15 +101,47 @@ class LabJackU6:
                 )
                 for value in raw
             ]
-        except (lj.LabJackException, OSError) as error:
+        except Exception as error:  # LabJackException, OSError, a short or empty answer
             self.close()
-            raise DaqError(f"USB error reading the LabJack U6: {error}") from error
+            raise DaqError(f"USB error reading the LabJack U6: {_one_line(error)}") from error
 
     def close(self) -> None:
         device, self._device = self._device, None
         if device is not None:
-            with contextlib.suppress(Exception):  # already gone with the USB link
-                device.close()
+            _close_quietly(device)
+
+
+def _close_quietly(device) -> None:
+    with contextlib.suppress(Exception):  # already gone with the USB link
+        device.close()
+
+
+def _one_line(error: BaseException) -> str:
+    """`error` as one line; the type is named unless it is LabJackPython's own."""
+    text = " ".join(str(error).split())
+    module = sys.modules.get("LabJackPython")
+    if text and module is not None and isinstance(error, module.LabJackException):
+        return text
+    return f"{type(error).__name__}: {text}" if text else type(error).__name__
+
+
+def _open_error(lj: ModuleType, error: Exception) -> DaqError:
+    """The one-line DaqError for a failure while opening, with what to do about it."""
+    if isinstance(error, lj.NullHandleException):
+        if "access or claim" in str(error):
+            return DaqError(
+                "permission denied opening the LabJack U6 (or another process holds it): "
+                f"install the udev rule ({UDEV_RULE_HINT}) and replug, or close the other program"
+            )
+        return DaqError("no LabJack U6 found on USB: check the cable and power")
+    if isinstance(error, AttributeError):  # LabJackPython found no liblabjackusb on import
+        return DaqError(
+            "the LabJack Exodriver (liblabjackusb) is not installed: build it from "
+            "https://github.com/labjack/exodriver and install its udev rules"
+        )
+    if isinstance(error, lj.LabJackException):
+        return DaqError(f"the LabJack U6 did not answer while opening: {_one_line(error)}")
+    return DaqError(f"the LabJack U6 failed while opening: {_one_line(error)}")
 
 
 def _labjack_python(u6: ModuleType) -> ModuleType:
