@@ -1,5 +1,6 @@
 """The LabJack publisher on the fake device: its own cost per sample (read, stamp, convert,
-message, publish to one subscriber) and the highest rate it sustains with `~rate: 0`.
+message, publish to one subscriber) and the highest rate it sustains, `step()` called back to
+back (not paced by `~rate`).
 Needs a ROS master (tools/run_labjack_benchmark.sh starts a private one)."""
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ RUNS = 3
 def main() -> None:
     rospy.init_node("labjack_benchmark", disable_signals=True)
     rospy.set_param("~device", "fake")
-    rospy.set_param("~fake/volts", [0.01, 0.02])
+    rospy.set_param("~fake/volts", [0.001, 0.002])  # within x1000's +-10 mV
     rospy.set_param("~fake/noise", 1e-4)
     rospy.set_param("~topic", "/benchmark/tactile_forces")
     received = [0]

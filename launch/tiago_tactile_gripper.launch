@@ -7,7 +7,7 @@
   <arg name="calibration" default="$(find tactile_grasp_controller)/config/labjack_calibration.yaml"
        doc="the calibration YAML written by `tactile-labjack scale` and `bias`"/>
   <arg name="labjack" default="true" doc="start the LabJack publisher (false: forces come from elsewhere)"/>
-  <arg name="labjack_rate" default="0" doc="Hz, 0: as fast as the U6 answers (about 178 Hz for two bridges)"/>
+  <arg name="labjack_rate" default="150" doc="Hz, in (0, 1000]; a U6 answers about 178 scans/s for two bridges at x1000"/>
   <arg name="tactile_source" default="topic" doc="topic, or hardware when the robot's RobotHW exposes the sensors"/>
   <arg name="sensors" default="$(find tactile_grasp_controller)/config/tiago_gripper_stock_urdf.yaml"
        doc="YAML with the grasp `sensors` loaded over config/tiago_gripper.yaml (default: for the stock URDF)"/>

@@ -3,6 +3,7 @@ Exodriver, a stand-in for the USB device (the only fake: the hardware), the cali
 and the acquisition loop on a simulated clock."""
 
 import itertools
+import math
 import struct
 import subprocess
 import sys
@@ -58,11 +59,15 @@ class FakeU6Device:
         # The USB interface, shared by every U6 object: claimed by an open handle until closed,
         # as the kernel does.
         self.usb = usb if usb is not None else {"claimed": False}
+        self.serialNumber = 360012345
 
-    def open(self, loadCalibration=True):  # noqa: N803
+    def open(self, firstFound=True, serial=None, loadCalibration=True):  # noqa: N803
         self.log.append(("open", loadCalibration))
+        self.opened_with = dict(firstFound=firstFound, serial=serial)
         if self.open_error:
             raise self.open_error
+        if serial is not None and serial != self.serialNumber:
+            raise LabJackPython.NullHandleException()
         if self.usb["claimed"]:
             raise LabJackPython.NullHandleException("Device access or claim error. Please check")
         self.usb["claimed"] = True
@@ -131,6 +136,18 @@ def test_u6_open_failures_each_have_one_clear_message(error, message):
     device = LabJackU6(u6_module=fake_u6([], open_error=error))
     with pytest.raises(DaqError, match=message):
         device.open()
+
+
+def test_a_u6_is_selected_by_serial_number_and_reports_it():
+    log = []
+    device = LabJackU6(u6_module=fake_u6(log), serial=360012345)
+    device.open()
+    assert device.serial_number == 360012345
+    other = LabJackU6(u6_module=fake_u6(log), serial=360099999)
+    with pytest.raises(DaqError, match="no LabJack U6 with serial number 360099999"):
+        other.open()
+    with pytest.raises(ValueError, match="serial"):
+        LabJackU6(u6_module=fake_u6(log), serial="360012345")
 
 
 @pytest.mark.parametrize(
@@ -394,3 +411,73 @@ def test_the_udev_rule_installs_for_the_u6(tmp_path):
     # LabJack's USB vendor id and the U6's product id.
     assert 'ATTRS{idVendor}=="0cd5"' in rule and 'ATTRS{idProduct}=="0006"' in rule
     assert (tmp_path / "90-labjack-u6.rules").stat().st_mode & 0o777 == 0o644
+
+
+# ---- Saturation and the tare ---------------------------------------------------------------
+
+
+def test_a_reading_at_the_range_limit_is_no_force_and_is_named():
+    volts = iter([(0.005, 0.001), (0.0125, 0.001), (0.005, -0.02), (0.006, 0.001)])
+    device = FakeDaq(lambda _i: next(volts), range_volts=0.01)  # the U6's +-10 mV at x1000
+    acquisition = Acquisition(lambda: device, calibrated(), Clock(), smoothing=0.5)
+    samples = [acquisition.poll() for _ in range(4)]
+    assert [s.saturated for s in samples] == [
+        [False, False],
+        [True, False],
+        [False, True],
+        [False, False],
+    ]
+    assert math.isnan(samples[1].forces[0]) and not math.isnan(samples[1].forces[1])
+    assert math.isnan(samples[2].forces[1])
+    # Back in range: a number again. Left averages its two readings since the clipped one,
+    # right restarts from its new reading.
+    left = 0.5 * 10.0 * (0.006 - 0.1) + 0.5 * 10.0 * (0.005 - 0.1)
+    assert samples[3].forces == pytest.approx([left, 20.0 * (0.001 + 0.05)])
+    assert acquisition.saturated_samples == 2
+
+
+def test_the_u6_reports_its_input_range_per_gain():
+    assert [LabJackU6(gain_index=g, u6_module=fake_u6([])).range_volts for g in range(4)] == [
+        10.0,
+        1.0,
+        0.1,
+        0.01,
+    ]
+
+
+def test_a_tare_is_taken_while_samples_keep_coming():
+    device = FakeDaq(constant_volts(0.3, 0.1))
+    acquisition = Acquisition(lambda: device, calibrated(), Clock())
+    request = acquisition.request_tare(readings=5, max_force=5.0)
+    published = [acquisition.poll() for _ in range(8)]
+    assert all(s is not None for s in published)  # nothing held back by the tare
+    assert request.done.is_set() and request.biases == pytest.approx([0.3, 0.1])
+    assert published[-1].forces == pytest.approx([0.0, 0.0])
+
+
+def test_a_tare_on_a_loaded_sensor_is_refused_and_keeps_the_bias():
+    device = FakeDaq(constant_volts(0.3, 0.1))  # 2 N and 3 N under calibrated()
+    calibration = calibrated()
+    acquisition = Acquisition(lambda: device, calibration, Clock())
+    request = acquisition.request_tare(readings=3, max_force=2.5)
+    for _ in range(3):
+        acquisition.poll()
+    assert request.done.is_set() and request.biases is None
+    assert "right reads 3 N" in request.error and "left" not in request.error
+    assert [s.bias for s in calibration.sensors] == [0.1, -0.05]
+
+
+def test_a_tare_ends_with_an_error_when_the_device_fails_during_it():
+    device = FakeDaq(constant_volts(0.3, 0.1), fail_read={2})
+    acquisition = Acquisition(lambda: device, calibrated(), Clock())
+    request = acquisition.request_tare(readings=10, max_force=5.0)
+    for _ in range(3):
+        acquisition.poll()
+    assert request.done.is_set() and "failed during the tare" in request.error
+
+
+@pytest.mark.parametrize("readings, max_force", [(0, 1.0), (10, 0.0), (10, -1.0)])
+def test_a_tare_with_bad_settings_is_refused_before_it_starts(readings, max_force):
+    acquisition = Acquisition(lambda: FakeDaq(constant_volts(0, 0)), calibrated(), Clock())
+    with pytest.raises(ValueError):
+        acquisition.request_tare(readings, max_force)

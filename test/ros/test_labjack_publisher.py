@@ -1,9 +1,12 @@
 #!/usr/bin/env python3
 """rostest: the LabJack publisher on the fake device publishes TactileForces at the configured
-rate with increasing stamps and forces in newtons, its tare service zeroes a biased signal, and
-a device failure shows in diagnostics and stops publication instead of repeating old values."""
+rate with increasing stamps, its frame and forces in newtons; its tare service zeroes a biased
+signal while publication goes on, and refuses a loaded sensor; a saturated bridge is NaN and
+an ERROR; a device failure shows in diagnostics and stops publication instead of repeating old
+values."""
 
 import itertools
+import math
 import threading
 import unittest
 
@@ -42,6 +45,7 @@ class LabJackPublisher(unittest.TestCase):
     def setUpClass(cls):
         cls.healthy = Listener("/tactile_forces")
         cls.failing = Listener("/failing/tactile_forces")
+        cls.saturated = Listener("/saturated/tactile_forces")
         cls.diagnostics = []
         rospy.Subscriber("/diagnostics", DiagnosticArray, cls.diagnostics.append)
         wait_for(lambda: cls.healthy.count() > 0, 20, "the first tactile message")
@@ -56,18 +60,58 @@ class LabJackPublisher(unittest.TestCase):
         self.assertAlmostEqual(rate, RATE, delta=0.1 * RATE)
         for message in messages:
             self.assertEqual(list(message.names), ["left", "right"])
+            self.assertEqual(message.header.frame_id, "bench_frame")
             for force, expected in zip(message.forces, EXPECTED, strict=True):
                 self.assertAlmostEqual(force, expected, delta=0.02)
 
-    def test_2_tare_zeroes_a_biased_signal(self):
+    def test_2_tare_zeroes_a_biased_signal_while_publication_goes_on(self):
         rospy.wait_for_service("/labjack/tare", 10)
+        before = self.healthy.count()
         response = rospy.ServiceProxy("/labjack/tare", Trigger)()
+        during = self.healthy.count() - before
         self.assertTrue(response.success, response.message)
+        # 100 readings at 200 Hz: about 0.5 s in which the loop kept publishing (before, the
+        # tare held the device and nothing was published).
+        self.assertGreaterEqual(during, 60, "messages published while the tare ran")
         start = self.healthy.count()
         wait_for(lambda: self.healthy.count() - start >= 20, 5, "samples after the tare")
         for message in self.healthy.since(start + 2):  # one may have been read before
             for force in message.forces:
                 self.assertAlmostEqual(force, 0.0, delta=0.02)
+
+    def test_4_a_tare_on_a_loaded_sensor_is_refused(self):
+        rospy.wait_for_service("/loaded_labjack/tare", 10)
+        response = rospy.ServiceProxy("/loaded_labjack/tare", Trigger)()
+        self.assertFalse(response.success)
+        self.assertIn("left reads 4 N", response.message)
+        self.assertIn("right reads -5 N", response.message)
+
+    def test_5_a_saturated_bridge_is_nan_and_an_error(self):
+        wait_for(lambda: self.saturated.count() >= 10, 10, "messages from saturated_labjack")
+        for message in self.saturated.since(0):
+            self.assertTrue(math.isnan(message.forces[0]))
+            self.assertAlmostEqual(message.forces[1], 20.0 * 0.001, delta=1e-9)
+
+        def saturation_errors():
+            for array in list(self.diagnostics):
+                for status in array.status:
+                    if status.name.startswith("saturated_labjack") and (
+                        status.level == DiagnosticStatus.ERROR
+                    ):
+                        yield status
+
+        wait_for(lambda: any(saturation_errors()), 10, "an ERROR from saturated_labjack")
+        self.assertIn("left at the limit of the input range", next(saturation_errors()).message)
+
+    def test_6_the_rate_is_checked_against_the_configured_one(self):
+        def frequency():
+            for array in list(self.diagnostics):
+                for status in array.status:
+                    if status.name == "labjack: FrequencyStatus":
+                        yield status
+
+        wait_for(lambda: any(frequency()), 10, "the frequency status of labjack")
+        self.assertEqual(list(frequency())[-1].level, DiagnosticStatus.OK)
 
     def test_3_a_device_failure_shows_in_diagnostics_and_stops_publication(self):
         def failing_status():

@@ -1,23 +1,54 @@
 """Sampling: read the device, stamp at acquisition, convert to newtons, smooth, and survive a
 device that goes away (reconnect with exponential backoff, report the gap). No ROS here: the
 publisher node calls `poll()` in its loop, the tests call it with a simulated clock.
+
+A reading at the limit of the device's input range (`range_volts`) is saturated: its force is
+NaN, never a number, and the sensor is named in `saturated`. A tare is taken from the readings
+`poll()` makes anyway, so publication goes on while it runs.
 """
 
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from .calibration import Calibration
 from .daq import DaqDevice, DaqError
+
+SATURATION = 0.98  # a reading beyond this fraction of the input range may be clipped
 
 
 @dataclass
 class Sample:
     stamp: float  # s, clock time just before the device was read
-    forces: list[float]  # N, one per sensor
+    forces: list[float]  # N, one per sensor; NaN where saturated
     volts: list[float]  # V, raw bridge voltages
+    saturated: list[bool] = field(default_factory=list)  # per sensor: at the range limit
+
+
+class TareRequest:
+    """A tare in progress: `readings` unloaded readings averaged into new biases, refused if
+    that would move any sensor's zero by more than `max_force` (it is loaded, not drifted).
+    `done` is set when it ended; then `biases` (V) or `error` (text) says how."""
+
+    def __init__(self, readings: int, max_force: float):
+        if readings < 1:
+            raise ValueError("readings: at least 1")
+        if not max_force > 0.0:
+            raise ValueError("max_force: > 0 N")
+        self.readings = readings
+        self.max_force = max_force
+        self.sums: list[float] | None = None
+        self.count = 0
+        self.done = threading.Event()
+        self.biases: list[float] | None = None
+        self.error = ""
+
+    def finish(self, biases: list[float] | None, error: str = "") -> None:
+        self.biases, self.error = biases, error
+        self.done.set()
 
 
 @dataclass
@@ -65,6 +96,9 @@ class Acquisition:
         self.last_gap: Gap | None = None
         self.last_sample: Sample | None = None
         self.samples = 0
+        self.saturated_samples = 0
+        self._tare: TareRequest | None = None
+        self._tare_lock = threading.Lock()  # only the hand-over of a request, never a read
 
     def poll(self) -> Sample | None:
         now = self._clock()
@@ -81,37 +115,96 @@ class Acquisition:
                 stamp, f"device returned {volts!r} for {len(self.calibration.sensors)} sensors"
             )
             return None
+        self._feed_tare(volts)
+        limit = SATURATION * getattr(self._device, "range_volts", math.inf)
+        saturated = [abs(v) >= limit for v in volts]
         forces = self.calibration.newtons(volts)
         if self._filtered is None or self._smoothing == 1.0:
             self._filtered = forces
         else:
             a = self._smoothing
             self._filtered = [
-                a * f + (1 - a) * p for f, p in zip(forces, self._filtered, strict=True)
+                f if math.isnan(p) else a * f + (1 - a) * p
+                for f, p in zip(forces, self._filtered, strict=True)
             ]
+        # A clipped reading is no force: NaN (the controller takes it as invalid and holds),
+        # and the average starts again once it is back in range.
+        self._filtered = [
+            math.nan if s else f for f, s in zip(self._filtered, saturated, strict=True)
+        ]
+        if any(saturated):
+            self.saturated_samples += 1
         self.samples += 1
-        self.last_sample = Sample(stamp, list(self._filtered), volts)
+        self.last_sample = Sample(stamp, list(self._filtered), volts, saturated)
         return self.last_sample
 
-    def tare(self, readings: int = 100) -> list[float]:
-        """Re-estimates every bias from `readings` unloaded readings (the sensors must be
-        unloaded). Returns the new biases in volts. Raises DaqError when the device fails."""
-        if readings < 1:
-            raise ValueError("readings: at least 1")
+    def request_tare(self, readings: int = 100, max_force: float = 0.5) -> TareRequest:
+        """Starts a tare taken from the next `readings` polls; returns at once. A tare still
+        running is replaced (and ends with an error)."""
+        request = TareRequest(readings, max_force)
+        with self._tare_lock:
+            previous, self._tare = self._tare, request
+        if previous is not None:
+            previous.finish(None, "replaced by a newer tare")
+        return request
+
+    def tare(self, readings: int = 100, max_force: float = math.inf) -> list[float]:
+        """A tare driven to its end by polling here (no publisher running). Returns the new
+        biases (V); raises DaqError when the device fails or the sensor is loaded."""
         if self._device is None and not self._connect(self._clock()):
             raise DaqError(f"cannot tare: {self.last_error}")
-        sums = [0.0] * len(self.calibration.sensors)
-        for _ in range(readings):
-            try:
-                volts = self._device.read_volts()
-            except DaqError as error:
-                self._fail(self._clock(), str(error))
-                raise
-            sums = [s + v for s, v in zip(sums, volts, strict=True)]
-        for sensor, total in zip(self.calibration.sensors, sums, strict=True):
-            sensor.bias = total / readings
+        request = self.request_tare(readings, max_force)
+        while not request.done.is_set():
+            if self.poll() is None and self._device is None:
+                self.cancel_tare(f"the device failed during the tare: {self.last_error}")
+        if request.biases is None:
+            raise DaqError(f"cannot tare: {request.error}")
+        return request.biases
+
+    def _feed_tare(self, volts: list[float]) -> None:
+        request = self._tare
+        if request is None:
+            return
+        request.sums = (
+            list(volts)
+            if request.sums is None
+            else [s + v for s, v in zip(request.sums, volts, strict=True)]
+        )
+        request.count += 1
+        if request.count < request.readings:
+            return
+        means = [s / request.count for s in request.sums]
+        loaded = [
+            f"{sensor.name} reads {sensor.newtons(mean):.3g} N"
+            for sensor, mean in zip(self.calibration.sensors, means, strict=True)
+            if abs(sensor.newtons(mean)) > request.max_force
+        ]
+        with self._tare_lock:
+            if self._tare is request:
+                self._tare = None
+        if loaded:
+            request.finish(
+                None,
+                f"{', '.join(loaded)} (more than {request.max_force:g} N from zero): unload it, "
+                "or raise the tare limit",
+            )
+            return
+        for sensor, mean in zip(self.calibration.sensors, means, strict=True):
+            sensor.bias = mean
         self._filtered = None
-        return [sensor.bias for sensor in self.calibration.sensors]
+        request.finish(means)
+
+    @property
+    def device(self) -> DaqDevice | None:
+        """The open device, or None while it is down."""
+        return self._device
+
+    def cancel_tare(self, error: str) -> None:
+        """Ends a running tare (if any) with `error`; the biases stay as they were."""
+        with self._tare_lock:
+            request, self._tare = self._tare, None
+        if request is not None:
+            request.finish(None, error)
 
     def close(self) -> None:
         if self._device is not None:
@@ -141,6 +234,7 @@ class Acquisition:
         return True
 
     def _fail(self, now: float, reason: str) -> None:
+        self.cancel_tare(f"the device failed during the tare: {reason}")
         self.last_error = reason
         self._failed_at = now
         self._filtered = None

@@ -32,7 +32,8 @@ class FakeDaq:
 
     `fail_open` and `fail_read` are sets of open attempts / reading indices that raise
     DaqError, to rehearse a device that is missing or briefly lost; after `unplug_after`
-    readings the device is gone for good (reads and opens fail).
+    readings the device is gone for good (reads and opens fail). Readings clip at
+    +-`range_volts`, as an ADC does.
     """
 
     def __init__(
@@ -42,8 +43,10 @@ class FakeDaq:
         fail_open: set[int] | None = None,
         fail_read: set[int] | None = None,
         unplug_after: int | None = None,
+        range_volts: float = float("inf"),
     ):
         self.channels = tuple(channels)
+        self.range_volts = range_volts  # V, the input range: readings clip at +-range_volts
         self._script = script
         self._fail_open = fail_open or set()
         self._fail_read = fail_read or set()
@@ -67,7 +70,9 @@ class FakeDaq:
         if index in self._fail_read or self.unplugged:
             self.is_open = False
             raise DaqError("fake device: USB error during read (scripted)")
-        values = [float(v) for v in self._script(index)]
+        values = [
+            max(-self.range_volts, min(self.range_volts, float(v))) for v in self._script(index)
+        ]
         if len(values) != len(self.channels):
             raise DaqError(
                 f"fake device: script gave {len(values)} values for {len(self.channels)} channels"

@@ -16,6 +16,7 @@ from types import ModuleType
 from .daq import DaqError
 
 GAIN_X1000 = 3  # +-10 mV full scale: a load-cell bridge's range
+RANGE_VOLTS = {0: 10.0, 1: 1.0, 2: 0.1, 3: 0.01}  # the U6's input range per gain index
 UDEV_RULE_HINT = "sudo tactile_labjack_driver/udev/install_udev_rule.sh, in share/ when installed"
 
 
@@ -39,6 +40,7 @@ class LabJackU6:
         gain_index: int = GAIN_X1000,
         resolution_index: int = 0,
         u6_module: ModuleType | None = None,
+        serial: int | None = None,
     ):
         if not channels:
             raise ValueError("channels: at least one differential channel")
@@ -52,7 +54,11 @@ class LabJackU6:
             raise ValueError("gain_index: 0 (x1), 1 (x10), 2 (x100) or 3 (x1000)")
         if not 0 <= resolution_index <= 12:
             raise ValueError("resolution_index: 0 (device default) to 12")
+        if serial is not None and (isinstance(serial, bool) or not isinstance(serial, int)):
+            raise ValueError(f"serial: the U6's serial number (an integer), got {serial!r}")
+        self.serial = serial  # None: the first U6 found
         self.channels = tuple(channels)
+        self.range_volts = RANGE_VOLTS[gain_index]
         self.gain_index = gain_index
         self.resolution_index = resolution_index
         self._u6 = u6_module
@@ -65,7 +71,10 @@ class LabJackU6:
         device = None
         try:
             device = u6.U6(autoOpen=False)
-            device.open(loadCalibration=False)
+            if self.serial is None:
+                device.open(loadCalibration=False)
+            else:
+                device.open(firstFound=False, serial=self.serial, loadCalibration=False)
             device.configU6()
             device.getCalibrationData()
         except Exception as error:
@@ -73,8 +82,10 @@ class LabJackU6:
             # "permission denied"): close it whatever failed.
             if device is not None:
                 _close_quietly(device)
-            raise _open_error(lj, error) from error
+            raise _open_error(lj, error, self.serial) from error
         self._device = device
+        # LabJackPython reads it from the device while opening.
+        self.serial_number = getattr(device, "serialNumber", None) or self.serial
         self._commands = [
             u6.AIN24(
                 PositiveChannel=channel,
@@ -125,7 +136,7 @@ def _one_line(error: BaseException) -> str:
     return f"{type(error).__name__}: {text}" if text else type(error).__name__
 
 
-def _open_error(lj: ModuleType, error: Exception) -> DaqError:
+def _open_error(lj: ModuleType, error: Exception, serial: int | None) -> DaqError:
     """The one-line DaqError for a failure while opening, with what to do about it."""
     if isinstance(error, lj.NullHandleException):
         if "access or claim" in str(error):
@@ -133,7 +144,8 @@ def _open_error(lj: ModuleType, error: Exception) -> DaqError:
                 "permission denied opening the LabJack U6 (or another process holds it): "
                 f"install the udev rule ({UDEV_RULE_HINT}) and replug, or close the other program"
             )
-        return DaqError("no LabJack U6 found on USB: check the cable and power")
+        which = "" if serial is None else f" with serial number {serial}"
+        return DaqError(f"no LabJack U6{which} found on USB: check the cable and power")
     if isinstance(error, AttributeError):  # LabJackPython found no liblabjackusb on import
         return DaqError(
             "the LabJack Exodriver (liblabjackusb) is not installed: build it from "

@@ -1,51 +1,67 @@
 """The rospy publisher: `Acquisition` in a loop, TactileForces out, a tare service, and
-diagnostics. Parameters (private, SI units):
+diagnostics. Parameters (private, SI units; see publisher_settings.py, checked at start):
 
-  ~device           u6 | fake                      (u6)
+  ~device           u6 | fake                                       (u6)
   ~calibration      calibration YAML; without it every sensor reads volts x 1 (a warning says so)
-  ~rate             Hz, 0: as fast as the device answers           (0)
+  ~rate             Hz, in (0, 1000]                                 (150)
   ~smoothing        weight of a new sample in a moving average, 1: none   (1.0)
-  ~topic            where TactileForces go                         (/tactile_forces)
-  ~gain_index, ~resolution_index       LabJack AIN24 settings      (3: x1000, 0: default)
-  ~tare_readings    readings averaged by ~tare                     (100)
+  ~topic            where TactileForces go                          (/tactile_forces)
+  ~frame_id         header.frame_id                                  (gripper_link)
+  ~serial           the U6's serial number; unset: the first found
+  ~gain_index, ~resolution_index       LabJack AIN24 settings       (3: x1000, 0: default)
+  ~tare_readings    readings averaged by ~tare                      (100)
+  ~tare_max_force   N: a tare that would move a zero further is refused (0.5)
+  ~save_tare        write a successful tare into ~calibration       (false)
   ~fake/volts, ~fake/noise, ~fake/unplug_after, ~fake/seed   the fake device's script
+
+A reading at the limit of the gain's input range is published as NaN (the controller takes
+it as invalid and holds that chain) and named in diagnostics.
 """
 
 from __future__ import annotations
 
 import functools
 import random
-import threading
 
 import rospy
 from diagnostic_msgs.msg import DiagnosticStatus
-from diagnostic_updater import DiagnosticStatusWrapper, Updater
+from diagnostic_updater import (
+    DiagnosticStatusWrapper,
+    FrequencyStatus,
+    FrequencyStatusParam,
+    Updater,
+)
 from std_srvs.srv import Trigger, TriggerResponse
 from tactile_grasp_controller.msg import TactileForces
 
 from .acquisition import Acquisition
-from .calibration import CalibrationError, default_calibration, load_calibration
-from .daq import DaqError, FakeDaq
-from .labjack_u6 import GAIN_X1000, LabJackU6
+from .calibration import CalibrationError, default_calibration, load_calibration, save_calibration
+from .daq import FakeDaq
+from .labjack_u6 import RANGE_VOLTS, LabJackU6
+from .publisher_settings import read_settings
 
 
-def fake_device_factory(channels, volts, noise, unplug_after, seed):
-    """The fake device a demo or a test asks for: constant volts plus Gaussian noise; after
-    `unplug_after` readings (if >= 0) it is gone for good. One device, reopened on demand."""
+def fake_device_factory(channels, volts, noise, unplug_after, seed, range_volts):
+    """The fake device a demo or a test asks for: constant volts plus Gaussian noise, clipped
+    at +-range_volts; after `unplug_after` readings (if >= 0) it is gone for good. One
+    device, reopened on demand."""
     rng = random.Random(seed)
     device = FakeDaq(
         lambda _index: [v + rng.gauss(0.0, noise) for v in volts],
         channels,
         unplug_after=unplug_after if unplug_after >= 0 else None,
+        range_volts=range_volts,
     )
     return lambda: device
 
 
 class PublisherNode:
     def __init__(self):
-        calibration_file = rospy.get_param("~calibration", "")
-        if calibration_file:
-            self.calibration = load_calibration(calibration_file)
+        self.settings = settings = read_settings(
+            lambda name, default: rospy.get_param("~" + name, default)
+        )
+        if settings.calibration:
+            self.calibration = load_calibration(settings.calibration)
         else:
             self.calibration = default_calibration()
             rospy.logwarn(
@@ -53,62 +69,83 @@ class PublisherNode:
                 "bias 0); run `tactile-labjack scale` and `bias` first"
             )
         channels = self.calibration.channels
-        device = rospy.get_param("~device", "u6")
-        if device == "u6":
-            gain = int(rospy.get_param("~gain_index", GAIN_X1000))
-            resolution = int(rospy.get_param("~resolution_index", 0))
-            LabJackU6(channels, gain, resolution)  # validates the settings now
-            factory = functools.partial(LabJackU6, channels, gain, resolution)
-        elif device == "fake":
-            volts = [float(v) for v in rospy.get_param("~fake/volts", [0.0] * len(channels))]
+        if settings.device == "u6":
+            arguments = (channels, settings.gain_index, settings.resolution_index)
+            LabJackU6(*arguments, serial=settings.serial)  # validates the settings now
+            factory = functools.partial(LabJackU6, *arguments, serial=settings.serial)
+        else:
+            volts = settings.fake_volts or [0.0] * len(channels)
             if len(volts) != len(channels):
                 raise ValueError(f"~fake/volts: {len(channels)} values, one per sensor")
             factory = fake_device_factory(
                 channels,
                 volts,
-                float(rospy.get_param("~fake/noise", 0.0)),
-                int(rospy.get_param("~fake/unplug_after", -1)),
-                int(rospy.get_param("~fake/seed", 1)),
+                settings.fake_noise,
+                settings.fake_unplug_after,
+                settings.fake_seed,
+                RANGE_VOLTS.get(settings.gain_index, float("inf")),
             )
-        else:
-            raise ValueError(f"~device must be 'u6' or 'fake', not {device!r}")
-        self.rate = float(rospy.get_param("~rate", 0.0))
-        if self.rate < 0:
-            raise ValueError("~rate: >= 0 Hz")
-        self.tare_readings = int(rospy.get_param("~tare_readings", 100))
         self.acquisition = Acquisition(
-            factory, self.calibration, rospy.get_time, float(rospy.get_param("~smoothing", 1.0))
+            factory, self.calibration, rospy.get_time, settings.smoothing
         )
-        self.lock = threading.Lock()  # the loop and the tare service share the device
-        self.publisher = rospy.Publisher(
-            rospy.get_param("~topic", "/tactile_forces"), TactileForces, queue_size=10
-        )
+        self.publisher = rospy.Publisher(settings.topic, TactileForces, queue_size=10)
         self.tare_service = rospy.Service("~tare", Trigger, self.tare)
         self.updater = Updater()
-        self.updater.setHardwareID(f"LabJack U6 ({device})")
+        self.hardware_id = f"LabJack U6 ({settings.device})"
+        self.updater.setHardwareID(self.hardware_id)
         self.updater.add("tactile sensors", self.diagnose)
+        # Within 10 % of the configured rate over the last 5 updates, as diagnostic_updater's
+        # frequency status reports it.
+        self.frequency_bounds = {"min": settings.rate, "max": settings.rate}
+        self.frequency = FrequencyStatus(FrequencyStatusParam(self.frequency_bounds, 0.1, 5))
+        self.updater.add(self.frequency)
         self.published = 0
         self.rate_window = (rospy.get_time(), 0)
         self.measured_rate = 0.0
         self.reported_gap = None
 
     def tare(self, _request):
-        with self.lock:
-            try:
-                biases = self.acquisition.tare(self.tare_readings)
-            except DaqError as error:
-                return TriggerResponse(success=False, message=f"tare failed: {error}")
+        """Taken from the readings the loop publishes anyway: publication goes on meanwhile."""
+        s = self.settings
+        request = self.acquisition.request_tare(s.tare_readings, s.tare_max_force)
+        timeout = 2.0 * s.tare_readings / s.rate + 2.0
+        if not request.done.wait(timeout):
+            self.acquisition.cancel_tare("no readings (the device is down?)")
+            request.done.wait(1.0)
+        if request.biases is None:
+            return TriggerResponse(success=False, message=f"tare refused: {request.error}")
         text = ", ".join(
-            f"{n} {b:.6g} V" for n, b in zip(self.calibration.names, biases, strict=True)
+            f"{n} {b:.6g} V" for n, b in zip(self.calibration.names, request.biases, strict=True)
         )
+        if s.save_tare:
+            try:
+                save_calibration(self.calibration, s.calibration)
+            except (OSError, CalibrationError) as error:
+                return TriggerResponse(
+                    success=False,
+                    message=f"bias now {text}, but not saved to {s.calibration}: {error}",
+                )
+            text += f" (saved to {s.calibration})"
         return TriggerResponse(success=True, message=f"bias now {text}")
 
     def diagnose(self, status: DiagnosticStatusWrapper):
         now = rospy.get_time()
         last = self.acquisition.last_sample
         age = now - last.stamp if last else float("inf")
+        saturated = [
+            name
+            for name, flag in zip(
+                self.calibration.names, last.saturated if last else [], strict=False
+            )
+            if flag
+        ]
         if self.acquisition.state != "connected":
             status.summary(DiagnosticStatus.ERROR, f"device down: {self.acquisition.last_error}")
+        elif saturated:
+            status.summary(
+                DiagnosticStatus.ERROR,
+                f"{', '.join(saturated)} at the limit of the input range: published as NaN",
+            )
         elif age > 0.5:
             status.summary(DiagnosticStatus.WARN, f"no sample for {age:.2f} s")
         else:
@@ -117,14 +154,18 @@ class PublisherNode:
         status.add("rate [Hz]", f"{self.measured_rate:.1f}")
         status.add("age of last sample [s]", f"{age:.3f}")
         status.add("samples", str(self.acquisition.samples))
+        status.add("saturated samples", str(self.acquisition.saturated_samples))
         if self.acquisition.last_gap:
             gap = self.acquisition.last_gap
             status.add("last gap [s]", f"{gap.end - gap.start:.3f} ({gap.reason})")
         return status
 
     def step(self):
-        with self.lock:
-            sample = self.acquisition.poll()
+        sample = self.acquisition.poll()
+        serial = getattr(self.acquisition.device, "serial_number", None)
+        if serial is not None and self.hardware_id != f"LabJack U6 {serial}":
+            self.hardware_id = f"LabJack U6 {serial}"
+            self.updater.setHardwareID(self.hardware_id)
         gap = self.acquisition.last_gap
         if gap is not None and gap is not self.reported_gap:
             self.reported_gap = gap
@@ -135,11 +176,18 @@ class PublisherNode:
         if sample is None:
             rospy.logerr_throttle(5, f"labjack_publisher: {self.acquisition.last_error}")
             return False
+        if any(sample.saturated):
+            names = [n for n, f in zip(self.calibration.names, sample.saturated, strict=True) if f]
+            rospy.logerr_throttle(
+                5, f"labjack_publisher: {', '.join(names)} at the input range limit (NaN)"
+            )
         message = TactileForces()
         message.header.stamp = rospy.Time.from_sec(sample.stamp)
+        message.header.frame_id = self.settings.frame_id
         message.names = self.calibration.names
         message.forces = sample.forces
         self.publisher.publish(message)
+        self.frequency.tick()
         self.published += 1
         start, count = self.rate_window
         if sample.stamp - start >= 1.0:
@@ -148,14 +196,14 @@ class PublisherNode:
         return True
 
     def spin(self):
-        rate = rospy.Rate(self.rate) if self.rate > 0 else None
+        rate = rospy.Rate(self.settings.rate)
         while not rospy.is_shutdown():
-            published = self.step()
+            self.step()
             self.updater.update()
-            if rate is not None:
+            try:
                 rate.sleep()
-            elif not published:
-                rospy.sleep(0.01)  # the device is down: do not spin on it
+            except rospy.ROSInterruptException:
+                break
         self.acquisition.close()
 
 
