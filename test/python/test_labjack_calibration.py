@@ -316,3 +316,49 @@ def test_the_robots_calibration_is_the_packages_whatever_the_current_directory(
     monkeypatch.chdir(tmp_path)
     repository = Path(__file__).resolve().parents[2]
     assert cli.robot_calibration_path() == repository / "config" / "labjack_calibration.yaml"
+
+
+# ---- Sensitivity as a measured bracket ------------------------------------------------------
+
+
+def test_each_load_is_tried_in_repeated_windows_and_the_bracket_is_reported():
+    # The 50c load (6th) dips once, in its second 30 s window (2 s settle + 30 + 10 s).
+    bench = Bench(dips={6: [(41.995, 42.004, 0.2)]})  # one reading
+    masses = procedures.coin_masses(["1c", "2c", "5c", "10c", "20c", "50c", "1e"])
+    result = procedures.find_sensitivity(
+        masses, bench.add_load, bench.samples, 0.21, settle=2.0, repeats=3
+    )
+    dipped = result.trials[5]
+    assert (dipped.passes, dipped.repeats, dipped.passed) == (2, 3, False)
+    assert dipped.pass_rate == pytest.approx(2 / 3)
+    assert result.sensitivity == pytest.approx(34.42e-3 * procedures.G)  # 1e: all 3 windows
+    assert result.trials[6].passes == 3
+    assert result.last_failing == pytest.approx(26.92e-3 * procedures.G)  # the dipped 50c
+    # With one window (the paper's) the same bench calls 50c the sensitivity: its one window
+    # had no dip.
+    once = Bench(dips={6: [(41.995, 42.004, 0.2)]})
+    single = procedures.find_sensitivity(masses, once.add_load, once.samples, 0.21)
+    assert single.sensitivity == pytest.approx(26.92e-3 * procedures.G)
+
+
+def test_repeats_below_one_are_refused():
+    bench = Bench()
+    with pytest.raises(ValueError, match="repeats"):
+        procedures.find_sensitivity([("x", 0.01)], bench.add_load, bench.samples, 0.21, repeats=0)
+
+
+def test_the_sensitivity_bracket_is_saved_in_the_calibration_with_its_date(tmp_path, capsys):
+    path = tmp_path / "c.yaml"
+    common = ["--device", "fake", "--calibration", str(path)]
+    for sensor in ("left", "right"):
+        assert cli.main(["scale", "--sensor", sensor, *common]) == 0
+    assert cli.main(["bias", "--readings", "10000", *common]) == 0
+    assert cli.main(["sensitivity", "--scripted", "--repeats", "5", *common]) == 0
+    out = capsys.readouterr().out
+    assert "| passed windows | pass rate |" in out and "(the last load that failed a window)" in out
+    for sensor in load_calibration(path).sensors:
+        saved = sensor.sensitivity
+        assert saved["repeats"] == 5 and len(saved["date"]) == 10
+        assert saved["last_failing"] < saved["first_passing"]
+        assert 0.25 < saved["first_passing"] < 0.45  # the paper: 0.35 N and 0.38 N
+        assert saved["pass_rates"][round(saved["first_passing"], 6)] == 1.0

@@ -38,6 +38,9 @@ class SensorCalibration:
     scale_date: str | None = None  # ISO date of the scale fit; None: the placeholder scale
     noise_deviation: float | None = None  # V, margin x the largest unloaded deviation
     threshold_scale: float | None = None  # N/V, the scale noise_threshold was computed under
+    # The coin procedure's last result: first_passing and last_failing (N, the bracket),
+    # threshold (N), hold (s), repeats, pass_rates ({load N: rate}), date.
+    sensitivity: dict | None = None
 
     def validate(self) -> None:
         where = f"sensors[{self.name}]"
@@ -54,6 +57,15 @@ class SensorCalibration:
             raise CalibrationError(f"{where}.scale: a finite non-zero N/V, got {self.scale!r}")
         if not math.isfinite(self.bias):
             raise CalibrationError(f"{where}.bias: a finite voltage, got {self.bias!r}")
+        if self.sensitivity is not None:
+            if not isinstance(self.sensitivity, dict) or not {
+                "first_passing",
+                "last_failing",
+                "date",
+            } <= set(self.sensitivity):
+                raise CalibrationError(
+                    f"{where}.sensitivity: a mapping with first_passing, last_failing and date"
+                )
         for key, unit in (("noise_threshold", "N"), ("noise_deviation", "V")):
             value = getattr(self, key)
             if value is not None and not (math.isfinite(value) and value > 0.0):
@@ -149,6 +161,7 @@ def load_calibration(path: str | os.PathLike) -> Calibration:
         "scale_date",
         "noise_deviation",
         "threshold_scale",
+        "sensitivity",
     }
     sensors = []
     for index, entry in enumerate(data["sensors"]):
@@ -170,6 +183,7 @@ def load_calibration(path: str | os.PathLike) -> Calibration:
                     else str(entry["scale_date"]),
                     noise_deviation=_number(entry, "noise_deviation", None),
                     threshold_scale=_number(entry, "threshold_scale", None),
+                    sensitivity=entry.get("sensitivity"),
                 )
             )
         except KeyError as error:

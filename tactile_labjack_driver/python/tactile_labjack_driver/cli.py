@@ -205,7 +205,7 @@ def _sensitivity_of(args, device, clock, calibration, index, threshold, masses):
         else:
             _prompt(f"add {label} on sensor '{sensor.name}' (total {total:.3f} N), hands off")
         bar = tqdm(
-            total=args.hold,
+            total=args.hold * args.repeats,
             desc=f"{sensor.name}: {label} ({total:.3f} N) above f_theta",
             bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} s",
         )
@@ -216,12 +216,12 @@ def _sensitivity_of(args, device, clock, calibration, index, threshold, masses):
             yield clock(), sensor.newtons(volts[index])
 
     def progress(held):
-        if held - bar.n >= 1.0 or held >= args.hold:  # redraw once a second of data
+        if held - bar.n >= 1.0 or held >= args.hold * args.repeats:  # once a second of data
             bar.update(held - bar.n)
 
     try:
         return procedures.find_sensitivity(
-            masses, add_load, samples, threshold, args.hold, args.settle, progress
+            masses, add_load, samples, threshold, args.hold, args.settle, progress, args.repeats
         )
     finally:
         if bar is not None:
@@ -266,22 +266,42 @@ def run_sensitivity(args) -> int:
         device.close()
     code = 0
     for name, result in results.items():
-        print(f"\nsensor '{name}', f_theta {threshold:.3f} N, held {args.hold:g} s")
-        print("| added | load [N] | held [s] | lowest reading [N] | passed |")
-        print("| --- | --- | --- | --- | --- |")
+        print(
+            f"\nsensor '{name}', f_theta {threshold:.3f} N, held {args.hold:g} s, "
+            f"{args.repeats} window(s) per load"
+        )
+        print("| added | load [N] | passed windows | pass rate | lowest reading [N] | passed |")
+        print("| --- | --- | --- | --- | --- | --- |")
         for t in result.trials:
             print(
-                f"| {t.label} | {t.load:.3f} | {t.held:.1f} | {t.min_force:.3f} | "
-                f"{'yes' if t.passed else 'no'} |"
+                f"| {t.label} | {t.load:.3f} | {t.passes}/{t.repeats} | {t.pass_rate:.2f} | "
+                f"{t.min_force:.3f} | {'yes' if t.passed else 'no'} |"
             )
     print()
+    today = datetime.date.today().isoformat()
     for name, result in results.items():
+        sensor = calibration.sensors[calibration.names.index(name)]
+        sensor.sensitivity = {
+            "first_passing": result.sensitivity,
+            "last_failing": result.last_failing,
+            "threshold": threshold,
+            "hold": args.hold,
+            "repeats": args.repeats,
+            "pass_rates": {round(t.load, 6): t.pass_rate for t in result.trials},
+            "date": today,
+        }
         if result.sensitivity is None:
             print(f"'{name}': no load stayed above f_theta: add heavier coins or check it")
             code = 1
         else:
-            print(f"first-touch sensitivity of '{name}': {result.sensitivity:.2f} N")
-    return code
+            below = (
+                f"above {result.last_failing:.2f} N (the last load that failed a window)"
+                if result.last_failing is not None
+                else "the first load tried"
+            )
+            print(f"first-touch sensitivity of '{name}': {result.sensitivity:.2f} N, {below}")
+    saved = _save(calibration, args.calibration, "sensitivity", {"threshold": threshold})
+    return code or saved
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -334,6 +354,9 @@ def build_parser() -> argparse.ArgumentParser:
     sens.add_argument("--threshold", type=float, help="N; default: the calibration's")
     sens.add_argument("--hold", type=float, default=30.0, help="s above the threshold")
     sens.add_argument("--settle", type=float, default=2.0, help="s ignored after each coin")
+    sens.add_argument(
+        "--repeats", type=int, default=3, help="hold windows per load; all must pass (1: the paper)"
+    )
     sens.add_argument("--scripted", action="store_true", help="fake device, no prompts")
     sens.set_defaults(run=run_sensitivity)
     return parser
@@ -365,6 +388,8 @@ def validate(args) -> None:
     positive("threshold", getattr(args, "threshold", None))
     positive("hold", getattr(args, "hold", None))
     positive("settle", getattr(args, "settle", None), strict=False)
+    if getattr(args, "repeats", 1) < 1:
+        raise ValueError(f"--repeats: at least 1, got {args.repeats}")
     if hasattr(args, "margin"):
         positive("margin", args.margin, 1.0, strict=False)
     if args.calibration is None:

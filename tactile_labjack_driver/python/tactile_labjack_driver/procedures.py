@@ -99,17 +99,31 @@ def coin_masses(coins: Sequence[str]) -> list[tuple[str, float]]:
 class LoadTrial:
     label: str  # what was added
     load: float  # N, everything on the sensor
-    held: float  # s above the threshold (the hold time when it passed)
-    min_force: float  # N, lowest reading within the hold window
-    passed: bool
+    held: float  # s above the threshold in the last window (the hold time when it passed)
+    min_force: float  # N, lowest reading within the windows
+    passed: bool  # every window passed
+    passes: int = 1  # windows that stayed above the threshold for the hold time
+    repeats: int = 1  # windows tried
+
+    @property
+    def pass_rate(self) -> float:
+        return self.passes / self.repeats
 
 
 @dataclass
 class SensitivityResult:
     threshold: float  # N
     hold: float  # s
-    sensitivity: float | None  # N, the smallest load that passed; None: none did
+    sensitivity: float | None  # N, the smallest load that passed every window; None: none did
     trials: list[LoadTrial]
+    repeats: int = 1
+
+    @property
+    def last_failing(self) -> float | None:
+        """N, the largest load below `sensitivity` that failed a window (the bracket's lower
+        end); None if the first load passed."""
+        failed = [t.load for t in self.trials if not t.passed]
+        return max(failed) if failed else None
 
 
 def find_sensitivity(
@@ -120,43 +134,54 @@ def find_sensitivity(
     hold: float = 30.0,
     settle: float = 2.0,
     progress: Callable[[float], None] | None = None,
+    repeats: int = 1,
 ) -> SensitivityResult:
-    """The paper's coin procedure on one sensor. Masses are added one by one (cumulative);
-    after each, `settle` s of readings are ignored (the hand leaves the coin), then the
-    reading must stay above `threshold` for `hold` s without a single dip. The first load
-    that does is the first-touch sensitivity. `samples()` yields (stamp s, force N) from now
-    on; time is what the stamps say, so a simulated clock runs the procedure in no time."""
+    """The paper's coin procedure on one sensor, each load tried `repeats` times. Masses are
+    added one by one (cumulative); after each, `settle` s of readings are ignored (the hand
+    leaves the coin), then `repeats` windows follow, in each of which the reading must stay
+    above `threshold` for `hold` s without a single dip. The first load that passes every
+    window is the first-touch sensitivity; the loads before it bracket it from below (one
+    window near the threshold passes by chance: the paper's single window is repeats=1).
+    `samples()` yields (stamp s, force N) from now on; time is what the stamps say, so a
+    simulated clock runs the procedure in no time."""
     if not threshold > 0.0 or not hold > 0.0 or not settle >= 0.0:
         raise ValueError("threshold and hold: > 0; settle: >= 0")
     if not masses:
         raise ValueError("masses: at least one")
-    total = 0.0
-    trials = []
+    if repeats < 1:
+        raise ValueError("repeats: at least 1")
     for label, mass in masses:
         if not mass > 0.0:
             raise ValueError(f"masses: {label} must weigh > 0 kg")
+    total = 0.0
+    trials = []
+    for label, mass in masses:
         total += mass * G
         add_load(label, total)
         stream = samples()
         start = None
         min_force = float("inf")
-        passed, held = False, 0.0
-        for stamp, force in stream:
-            if start is None:
-                start = stamp + settle
-            if stamp < start:
-                continue
-            held = stamp - start
-            if progress:
-                progress(min(held, hold))
-            if force <= threshold:
+        passes, held = 0, 0.0
+        for window in range(repeats):
+            held = 0.0
+            for stamp, force in stream:
+                if start is None:
+                    start = stamp + settle
+                if stamp < start:
+                    continue
+                held = stamp - start
+                if progress:
+                    progress(min(held, hold) + window * hold)
                 min_force = min(min_force, force)
-                break
-            min_force = min(min_force, force)
-            if held >= hold:
-                passed = True
-                break
-        trials.append(LoadTrial(label, total, held, min_force, passed))
+                if force <= threshold:
+                    start = stamp  # the next window starts after the dip
+                    break
+                if held >= hold:
+                    passes += 1
+                    start = stamp
+                    break
+        passed = passes == repeats
+        trials.append(LoadTrial(label, total, held, min_force, passed, passes, repeats))
         if passed:
-            return SensitivityResult(threshold, hold, total, trials)
-    return SensitivityResult(threshold, hold, None, trials)
+            return SensitivityResult(threshold, hold, total, trials, repeats)
+    return SensitivityResult(threshold, hold, None, trials, repeats)
