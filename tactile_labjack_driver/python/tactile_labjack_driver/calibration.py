@@ -57,15 +57,13 @@ class SensorCalibration:
             raise CalibrationError(f"{where}.scale: a finite non-zero N/V, got {self.scale!r}")
         if not math.isfinite(self.bias):
             raise CalibrationError(f"{where}.bias: a finite voltage, got {self.bias!r}")
-        if self.sensitivity is not None:
-            if not isinstance(self.sensitivity, dict) or not {
-                "first_passing",
-                "last_failing",
-                "date",
-            } <= set(self.sensitivity):
-                raise CalibrationError(
-                    f"{where}.sensitivity: a mapping with first_passing, last_failing and date"
-                )
+        required = {"first_passing", "last_failing", "date"}
+        if self.sensitivity is not None and not (
+            isinstance(self.sensitivity, dict) and required <= set(self.sensitivity)
+        ):
+            raise CalibrationError(
+                f"{where}.sensitivity: a mapping with first_passing, last_failing and date"
+            )
         for key, unit in (("noise_threshold", "N"), ("noise_deviation", "V")):
             value = getattr(self, key)
             if value is not None and not (math.isfinite(value) and value > 0.0):
