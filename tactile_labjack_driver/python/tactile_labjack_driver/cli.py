@@ -3,6 +3,7 @@
   tactile-labjack bias         unloaded readings: Table I, a noise threshold, the biases
   tactile-labjack scale        known weights: the volts-to-newtons fit per sensor
   tactile-labjack sensitivity  the coin procedure: the first-touch sensitivity
+  tactile-labjack monitor      a live view of each bridge, to check the wiring first
 
 Each reads and writes the calibration file (`--calibration`, atomic, the old one kept as
 `.previous`). `--device fake` runs against simulated load cells (Table I's noise), so the
@@ -304,6 +305,53 @@ def run_sensitivity(args) -> int:
     return code or saved
 
 
+def run_monitor(args) -> int:
+    from .acquisition import SATURATION
+    from .monitor import Monitor
+
+    calibration = _load(args.calibration)
+    units = ["N" if s.scaled else "V" for s in calibration.sensors]
+    # Full scale of a bar: 2 N on a fitted sensor, the input range in volts otherwise.
+    full = [2.0 if s.scaled else 0.01 for s in calibration.sensors]
+    monitor = Monitor(calibration.names, units, full, args.rate)
+    device, clock = _open_device(args, calibration)
+    if isinstance(device, FakeLoadCells):
+        device.rate = args.rate  # its simulated clock keeps the monitor's pace
+    limit = SATURATION * getattr(device, "range_volts", math.inf)
+    interactive = sys.stdout.isatty()
+    shown = 0
+    start = time.monotonic()
+    try:
+        while args.seconds is None or time.monotonic() - start < args.seconds:
+            try:
+                volts = device.read_volts()
+            except DaqError:
+                monitor.failed()
+                device.close()
+                time.sleep(0.5)
+                device.open()
+                continue
+            values = [
+                s.newtons(v) if s.scaled else v
+                for s, v in zip(calibration.sensors, volts, strict=True)
+            ]
+            monitor.add(clock(), values, [abs(v) >= limit for v in volts])
+            lines = monitor.render()
+            if interactive:
+                if shown:
+                    sys.stdout.write(f"\x1b[{shown}F")  # back to the first line of the view
+                sys.stdout.write("\n".join(line + "\x1b[K" for line in lines) + "\n")
+                shown = len(lines)
+            time.sleep(1.0 / args.rate)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        device.close()
+    if not interactive:  # piped or logged: the last view once
+        print("\n".join(monitor.render()))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="tactile-labjack",
@@ -359,6 +407,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sens.add_argument("--scripted", action="store_true", help="fake device, no prompts")
     sens.set_defaults(run=run_sensitivity)
+
+    monitor = commands.add_parser("monitor", parents=[common], help="a live view of the bridges")
+    monitor.add_argument("--rate", type=float, default=20.0, help="readings per second, Hz")
+    monitor.add_argument("--seconds", type=float, help="stop after this long (default: Ctrl-C)")
+    monitor.set_defaults(run=run_monitor)
     return parser
 
 
@@ -390,6 +443,9 @@ def validate(args) -> None:
     positive("settle", getattr(args, "settle", None), strict=False)
     if getattr(args, "repeats", 1) < 1:
         raise ValueError(f"--repeats: at least 1, got {args.repeats}")
+    if args.command == "monitor":
+        positive("rate", args.rate)
+        positive("seconds", args.seconds)
     if hasattr(args, "margin"):
         positive("margin", args.margin, 1.0, strict=False)
     if args.calibration is None:
