@@ -8,18 +8,16 @@ controller back."""
 import os
 import signal
 import subprocess
+import sys
 import unittest
 
-import actionlib
 import roslib.packages
 import rospkg
 import rospy
 import rostest
 import yaml
-from actionlib_msgs.msg import GoalStatus
-from control_msgs.msg import FollowJointTrajectoryAction
 from controller_manager_msgs.srv import ListControllers
-from ros_test_support import trajectory_goal, wait_for
+from ros_test_support import wait_for
 
 STOCK = "position_controllers/JointTrajectoryController"
 TACTILE = "tactile_grasp_controller/TactileGraspController"
@@ -38,6 +36,48 @@ def load_yaml(relative):
 # install space, the source file otherwise.
 SCRIPT = roslib.packages.find_node("tactile_grasp_controller", "swap_controller.py")[0]
 PROBE = "gripper_controller_swap_probe"
+
+
+# A new client, as one started after the swap: it waits for the action server, sends a goal
+# and prints the goal's final state and error string. In a fresh process, because rospy shares one
+# subscription per topic within a process, and one whose publisher was replaced reconnects
+# with rospy's backoff (up to 32 s between attempts): that is this test process's history,
+# not what a client sees.
+GOAL_CLIENT = """
+import sys
+import actionlib, rospy
+from control_msgs.msg import FollowJointTrajectoryAction
+from ros_test_support import trajectory_goal
+rospy.init_node("goal_client", anonymous=True)
+client = actionlib.SimpleActionClient(
+    "/gripper_controller/follow_joint_trajectory", FollowJointTrajectoryAction)
+if not client.wait_for_server(rospy.Duration(30)):
+    raise SystemExit("no action server")
+position, duration = float(sys.argv[1]), float(sys.argv[2])
+client.send_goal(trajectory_goal([position, position], duration))
+if not client.wait_for_result(rospy.Duration(20)):
+    raise SystemExit("no result")
+print(client.get_state())
+print(client.get_result().error_string)
+"""
+
+
+def goal_from_a_new_client(position, duration):
+    """(final GoalStatus, error_string) of a goal to both fingers sent by a new client, or
+    (its error text, "")."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    environment = dict(os.environ, PYTHONPATH=here + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    run = subprocess.run(
+        [sys.executable, "-c", GOAL_CLIENT, str(position), str(duration)],
+        capture_output=True,
+        text=True,
+        timeout=90,
+        env=environment,
+    )
+    if run.returncode != 0:
+        return run.stderr.strip()[-500:], ""
+    state, _, error = run.stdout.strip().partition("\n")
+    return state, error
 
 
 def swap_controller():
@@ -88,15 +128,8 @@ class ControllerSwap(unittest.TestCase):
         self.assertEqual(self.gripper_controller(), ("running", STOCK), output)
         self.assertNotIn(PROBE, self.controllers())
         self.assertFalse(rospy.has_param(f"/{PROBE}"))
-        client = actionlib.SimpleActionClient(
-            "/gripper_controller/follow_joint_trajectory", FollowJointTrajectoryAction
-        )
-        # 30 s: this process's status subscriber must reconnect to a server that was just
-        # replaced twice under the same name (seen taking over 10 s once on a loaded machine).
-        self.assertTrue(client.wait_for_server(rospy.Duration(30)), output)
-        client.send_goal(trajectory_goal([0.04, 0.04], 0.5))  # open: no object in the way
-        self.assertTrue(client.wait_for_result(rospy.Duration(20)))
-        self.assertEqual(client.get_state(), GoalStatus.SUCCEEDED)
+        state, _ = goal_from_a_new_client(0.04, 0.5)  # open: no object in the way
+        self.assertEqual(state, "3", output)  # GoalStatus.SUCCEEDED
 
     def test_1_a_replacement_with_a_missing_sensor_frame_leaves_the_stock_controller(self):
         wait_for(lambda: self.gripper_controller() == ("running", STOCK), 30, "stock JTC running")
@@ -153,14 +186,9 @@ class ControllerSwap(unittest.TestCase):
         self.assertEqual(self.gripper_controller(), ("running", TACTILE))
         self.assertNotIn(PROBE, self.controllers())
 
-        client = actionlib.SimpleActionClient(
-            "/gripper_controller/follow_joint_trajectory", FollowJointTrajectoryAction
-        )
-        self.assertTrue(client.wait_for_server(rospy.Duration(10)))
-        client.send_goal(trajectory_goal([0.0, 0.0], 2.0))
-        self.assertTrue(client.wait_for_result(rospy.Duration(20)))
-        self.assertEqual(client.get_state(), GoalStatus.SUCCEEDED)
-        self.assertIn("goal force", client.get_result().error_string)
+        state, error = goal_from_a_new_client(0.0, 2.0)
+        self.assertEqual(state, "3")  # GoalStatus.SUCCEEDED
+        self.assertIn("goal force", error)
 
 
 if __name__ == "__main__":
