@@ -61,13 +61,11 @@ class FakeU6Device:
         self.usb = usb if usb is not None else {"claimed": False}
         self.serialNumber = 360012345
 
-    def open(self, firstFound=True, serial=None, loadCalibration=True):  # noqa: N803
+    def open(self, devNumber=None, handleOnly=False, loadCalibration=True):  # noqa: N803
         self.log.append(("open", loadCalibration))
-        self.opened_with = dict(firstFound=firstFound, serial=serial)
+        self.opened_with = dict(devNumber=devNumber, handleOnly=handleOnly)
         if self.open_error:
             raise self.open_error
-        if serial is not None and serial != self.serialNumber:
-            raise LabJackPython.NullHandleException()
         if self.usb["claimed"]:
             raise LabJackPython.NullHandleException("Device access or claim error. Please check")
         self.usb["claimed"] = True
@@ -98,7 +96,12 @@ class FakeU6Device:
 
 
 def fake_u6(log, **device):
-    module = types.SimpleNamespace(LabJackPython=LabJackPython)
+    lj = types.SimpleNamespace(
+        LabJackException=LabJackPython.LabJackException,
+        NullHandleException=LabJackPython.NullHandleException,
+        deviceCount=lambda _product: 1,
+    )
+    module = types.SimpleNamespace(LabJackPython=lj)
     module.U6 = lambda autoOpen: (  # noqa: N803
         FakeU6Device(log, **device) if not autoOpen else pytest.fail("autoOpen must be False")
     )
@@ -113,6 +116,7 @@ def test_u6_opens_configures_then_calibrates_and_reads_one_differential_ain24_pe
     volts = device.read_volts()
     assert [entry[0] for entry in log] == ["open", "configU6", "getCalibrationData", "getFeedback"]
     assert log[0] == ("open", False)  # calibration read after configU6, not during open
+    assert log and device._device.opened_with["handleOnly"]  # configured by us, not in open
     commands = log[3][1]
     for channel, command in zip((0, 2), commands, strict=True):
         assert dict(command[1]) == dict(
@@ -144,7 +148,7 @@ def test_a_u6_is_selected_by_serial_number_and_reports_it():
     device.open()
     assert device.serial_number == 360012345
     other = LabJackU6(u6_module=fake_u6(log), serial=360099999)
-    with pytest.raises(DaqError, match="no LabJack U6 with serial number 360099999"):
+    with pytest.raises(DaqError, match=r"no LabJack U6 with serial number 360099999 .*360012345"):
         other.open()
     with pytest.raises(ValueError, match="serial"):
         LabJackU6(u6_module=fake_u6(log), serial="360012345")

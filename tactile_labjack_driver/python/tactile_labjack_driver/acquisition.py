@@ -110,6 +110,32 @@ class Acquisition:
         except DaqError as error:
             self._fail(stamp, str(error))
             return None
+        return self._accept(stamp, volts)
+
+    def poll_scans(self) -> list[Sample]:
+        """Every sample since the last call: all the scans a streaming device (one with
+        `read_scans()`) sent, stamped by its scan clock; one reading otherwise. Empty while
+        the device is down."""
+        if self._device is None and not self._connect(self._clock()):
+            return []
+        if not hasattr(self._device, "read_scans"):
+            sample = self.poll()
+            return [sample] if sample is not None else []
+        try:
+            scans = self._device.read_scans()
+        except DaqError as error:
+            self._fail(self._clock(), str(error))
+            return []
+        samples = []
+        for stamp, volts in scans:
+            sample = self._accept(stamp, volts)
+            if sample is None:
+                break
+            samples.append(sample)
+        return samples
+
+    def _accept(self, stamp: float, volts: list[float]) -> Sample | None:
+        """One reading: checked, fed to a running tare, converted, smoothed."""
         if len(volts) != len(self.calibration.sensors) or not all(map(math.isfinite, volts)):
             self._fail(
                 stamp, f"device returned {volts!r} for {len(self.calibration.sensors)} sensors"

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import struct
 import sys
 from collections.abc import Sequence
 from types import ModuleType
@@ -68,20 +69,11 @@ class LabJackU6:
         u6 = self._u6 or import_u6()
         self._u6 = u6
         lj = _labjack_python(u6)
-        device = None
         try:
-            device = u6.U6(autoOpen=False)
-            if self.serial is None:
-                device.open(loadCalibration=False)
-            else:
-                device.open(firstFound=False, serial=self.serial, loadCalibration=False)
-            device.configU6()
-            device.getCalibrationData()
+            device = self._open_first() if self.serial is None else self._open_by_serial()
+        except DaqError:
+            raise
         except Exception as error:
-            # A handle opened part-way stays claimed (every later open then reads as
-            # "permission denied"): close it whatever failed.
-            if device is not None:
-                _close_quietly(device)
             raise _open_error(lj, error, self.serial) from error
         self._device = device
         # LabJackPython reads it from the device while opening.
@@ -95,6 +87,50 @@ class LabJackU6:
             )
             for channel in self.channels
         ]
+
+    def _open_one(self, **where):
+        """A U6 opened by handle only, then configured here: LabJackPython's own open reads
+        the device before the handle is ours, and on a short answer leaves it claimed. Any
+        failure from here on closes it."""
+        device = self._u6.U6(autoOpen=False)
+        try:
+            device.open(handleOnly=True, loadCalibration=False, **where)
+            device.configU6()  # also reads the serial number
+        except Exception:
+            _close_quietly(device)
+            raise
+        return device
+
+    def _calibrated(self, device):
+        try:
+            device.getCalibrationData()
+        except Exception:
+            _close_quietly(device)
+            raise
+        return device
+
+    def _open_first(self):
+        return self._calibrated(self._open_one())
+
+    def _open_by_serial(self):
+        """Each U6 on USB in turn, until the one with the serial number (closing the others)."""
+        count = _labjack_python(self._u6).deviceCount(6)
+        seen, errors = [], []
+        for number in range(1, count + 1):
+            try:
+                device = self._open_one(devNumber=number)
+            except Exception as error:
+                errors.append(_one_line(error))
+                continue
+            if device.serialNumber == self.serial:
+                return self._calibrated(device)
+            seen.append(str(device.serialNumber))
+            _close_quietly(device)
+        found = f"U6s found: {', '.join(seen)}" if seen else "no U6 answered"
+        if errors:
+            found += f"; {len(errors)} could not be opened ({errors[0]}; permission: "
+            found += f"{UDEV_RULE_HINT}, or another process holds it)"
+        raise DaqError(f"no LabJack U6 with serial number {self.serial} on USB ({found})")
 
     def read_volts(self) -> list[float]:
         if self._device is None:
@@ -151,8 +187,26 @@ def _open_error(lj: ModuleType, error: Exception, serial: int | None) -> DaqErro
             "the LabJack Exodriver (liblabjackusb) is not installed: build it from "
             "https://github.com/labjack/exodriver and install its udev rules"
         )
+    if isinstance(error, lj.LabJackException) and getattr(error, "errorCode", None) == 1007:
+        # LJE_LABJACK_NOT_FOUND: no U6 on USB had that serial number (or those that did could
+        # not be opened, which LabJackPython says in the text).
+        which = "" if serial is None else f" with serial number {serial}"
+        held = "not already open" in str(error)
+        return DaqError(
+            f"no LabJack U6{which} found on USB"
+            + (
+                f": one could not be opened (permission: {UDEV_RULE_HINT}; or another process "
+                "holds it)"
+                if held
+                else ": check the cable, the power and the serial number"
+            )
+        )
     if isinstance(error, lj.LabJackException):
         return DaqError(f"the LabJack U6 did not answer while opening: {_one_line(error)}")
+    if isinstance(error, (IndexError, struct.error)):
+        return DaqError(
+            f"the LabJack U6 gave a short or no answer while opening ({_one_line(error)})"
+        )
     return DaqError(f"the LabJack U6 failed while opening: {_one_line(error)}")
 
 

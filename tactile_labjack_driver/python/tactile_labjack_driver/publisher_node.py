@@ -2,8 +2,10 @@
 diagnostics. Parameters (private, SI units; see publisher_settings.py, checked at start):
 
   ~device           u6 | fake                                       (u6)
+  ~mode             stream (the U6 scans on its clock) | command (polled)   (stream)
+  ~scan_rate        Hz, the U6's scan rate in stream mode, 1 to 4000 (200)
   ~calibration      calibration YAML; without it every sensor reads volts x 1 (a warning says so)
-  ~rate             Hz, in (0, 1000]                                 (150)
+  ~rate             Hz, in (0, 1000]: the loop (a reading each in command mode)  (150)
   ~smoothing        weight of a new sample in a moving average, 1: none   (1.0)
   ~topic            where TactileForces go                          (/tactile_forces)
   ~frame_id         header.frame_id                                  (gripper_link)
@@ -38,6 +40,7 @@ from .acquisition import Acquisition
 from .calibration import CalibrationError, default_calibration, load_calibration, save_calibration
 from .daq import FakeDaq
 from .labjack_u6 import RANGE_VOLTS, LabJackU6
+from .labjack_u6_stream import LabJackU6Stream
 from .publisher_settings import read_settings
 
 
@@ -69,7 +72,18 @@ class PublisherNode:
                 "bias 0); run `tactile-labjack scale` and `bias` first"
             )
         channels = self.calibration.channels
-        if settings.device == "u6":
+        self.streaming = settings.device == "u6" and settings.mode == "stream"
+        if self.streaming:
+            arguments = dict(
+                channels=channels,
+                gain_index=settings.gain_index,
+                scan_rate=settings.scan_rate,
+                serial=settings.serial,
+                clock=rospy.get_time,
+            )
+            LabJackU6Stream(**arguments)  # validates the settings now
+            factory = functools.partial(LabJackU6Stream, **arguments)
+        elif settings.device == "u6":
             arguments = (channels, settings.gain_index, settings.resolution_index)
             LabJackU6(*arguments, serial=settings.serial)  # validates the settings now
             factory = functools.partial(LabJackU6, *arguments, serial=settings.serial)
@@ -96,9 +110,11 @@ class PublisherNode:
         self.updater.add("tactile sensors", self.diagnose)
         # Within 10 % of the configured rate over the last 5 updates, as diagnostic_updater's
         # frequency status reports it.
-        self.frequency_bounds = {"min": settings.rate, "max": settings.rate}
+        expected = settings.scan_rate if self.streaming else settings.rate
+        self.frequency_bounds = {"min": expected, "max": expected}
         self.frequency = FrequencyStatus(FrequencyStatusParam(self.frequency_bounds, 0.1, 5))
         self.updater.add(self.frequency)
+        self.stream_counts = (0, 0, 0)
         self.published = 0
         self.rate_window = (rospy.get_time(), 0)
         self.measured_rate = 0.0
@@ -155,17 +171,28 @@ class PublisherNode:
         status.add("age of last sample [s]", f"{age:.3f}")
         status.add("samples", str(self.acquisition.samples))
         status.add("saturated samples", str(self.acquisition.saturated_samples))
+        if self.streaming:
+            # Since the device was last opened: scans the device skipped (buffer overflow)
+            # or that were lost on USB, and the anchors of the scan clock to ROS time.
+            missed, lost, anchors = self.stream_counts
+            status.add("missed scans", str(missed))
+            status.add("lost packets", str(lost))
+            status.add("scan clock anchors", str(anchors))
         if self.acquisition.last_gap:
             gap = self.acquisition.last_gap
             status.add("last gap [s]", f"{gap.end - gap.start:.3f} ({gap.reason})")
         return status
 
     def step(self):
-        sample = self.acquisition.poll()
-        serial = getattr(self.acquisition.device, "serial_number", None)
+        """Publishes every sample since the last step; False when there was none."""
+        samples = self.acquisition.poll_scans()
+        device = self.acquisition.device
+        serial = getattr(device, "serial_number", None)
         if serial is not None and self.hardware_id != f"LabJack U6 {serial}":
             self.hardware_id = f"LabJack U6 {serial}"
             self.updater.setHardwareID(self.hardware_id)
+        if device is not None and hasattr(device, "missed_scans"):
+            self.stream_counts = (device.missed_scans, device.lost_packets, device.anchors)
         gap = self.acquisition.last_gap
         if gap is not None and gap is not self.reported_gap:
             self.reported_gap = gap
@@ -173,9 +200,15 @@ class PublisherNode:
                 f"labjack_publisher: readings resumed after a {gap.end - gap.start:.2f} s gap "
                 f"({gap.reason})"
             )
-        if sample is None:
-            rospy.logerr_throttle(5, f"labjack_publisher: {self.acquisition.last_error}")
+        if not samples:
+            if self.acquisition.state != "connected":
+                rospy.logerr_throttle(5, f"labjack_publisher: {self.acquisition.last_error}")
             return False
+        for sample in samples:
+            self.publish(sample)
+        return True
+
+    def publish(self, sample):
         if any(sample.saturated):
             names = [n for n, f in zip(self.calibration.names, sample.saturated, strict=True) if f]
             rospy.logerr_throttle(
@@ -193,7 +226,6 @@ class PublisherNode:
         if sample.stamp - start >= 1.0:
             self.measured_rate = (self.published - count) / (sample.stamp - start)
             self.rate_window = (sample.stamp, self.published)
-        return True
 
     def spin(self):
         rate = rospy.Rate(self.settings.rate)
