@@ -226,6 +226,9 @@ if(CATKIN_ENABLE_TESTING)
   # The LabJack publisher needs rospy and Debian's ROS packages only, not ros_control.
   find_package(rostest REQUIRED)
   add_rostest(test/ros/labjack_publisher.test)
+  # Stream mode on LabJackPython's real u6.U6 over the Exodriver stand-in of test/python: from
+  # the source tree only.
+  add_rostest(test/ros/labjack_stream.test)
 endif()
 
 # ---- Install (catkin_make_isolated --install, catkin build with an install space) -----------
