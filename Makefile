@@ -35,6 +35,7 @@ bench: setup
 	@$(VENV)/python benchmark/simulation_benchmark.py
 	@tools/run_plugin_benchmark.sh
 	@tools/run_labjack_benchmark.sh
+	@$(VENV)/python benchmark/labjack_stamp_benchmark.py
 	@$(VENV)/python benchmark/analysis_benchmark.py
 
 clean:
