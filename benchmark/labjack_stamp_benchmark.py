@@ -18,11 +18,11 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "test", "python"))
-import u6_standin  # noqa: E402
-from tactile_labjack_driver.acquisition import Acquisition  # noqa: E402
-from tactile_labjack_driver.calibration import default_calibration  # noqa: E402
-from tactile_labjack_driver.labjack_u6 import LabJackU6  # noqa: E402
-from tactile_labjack_driver.labjack_u6_stream import LabJackU6Stream  # noqa: E402
+import u6_standin
+from tactile_labjack_driver.acquisition import Acquisition
+from tactile_labjack_driver.calibration import default_calibration
+from tactile_labjack_driver.labjack_u6 import LabJackU6
+from tactile_labjack_driver.labjack_u6_stream import LabJackU6Stream
 
 DURATION = 10.0  # s per mode
 LOOP = 150.0  # Hz, the publisher's default ~rate

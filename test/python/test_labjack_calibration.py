@@ -1,6 +1,10 @@
 """The calibration procedures against numpy and known answers, and `tactile-labjack` on the
 fake bench (simulated load cells and clock: the 30 s holds take no time)."""
 
+import os
+import shutil
+import subprocess
+import sys
 import tempfile
 from pathlib import Path
 
@@ -362,3 +366,83 @@ def test_the_sensitivity_bracket_is_saved_in_the_calibration_with_its_date(tmp_p
         assert saved["last_failing"] < saved["first_passing"]
         assert 0.25 < saved["first_passing"] < 0.45  # the paper: 0.35 N and 0.38 N
         assert saved["pass_rates"][round(saved["first_passing"], 6)] == 1.0
+
+
+# ---- Clipped readings, ownership ------------------------------------------------------------
+
+
+def clipped_bench(monkeypatch, left_volts):
+    """The CLI on a device with the U6's +-10 mV input range at x1000, left reading
+    `left_volts(load)` (clipped as the ADC clips) and right a live bridge."""
+    from tactile_labjack_driver.daq import FakeDaq
+
+    bench = FakeLoadCells(seed=3)
+
+    def script(_index):
+        live = bench.read_volts() if bench.is_open else [0.0, 0.0]
+        return [left_volts(bench.loads[0]), live[1]]
+
+    def open_device(_args, _calibration):
+        bench.open()
+        device = FakeDaq(script, range_volts=0.01)
+        device.loads = bench.loads
+        device.open()
+        return device, bench.clock
+
+    monkeypatch.setattr(cli, "_open_device", open_device)
+
+
+def test_bias_on_a_clipped_bridge_is_refused_by_name(tmp_path, capsys, monkeypatch):
+    clipped_bench(monkeypatch, lambda _load: 0.0125)  # an offset beyond the range
+    path = tmp_path / "c.yaml"
+    code = cli.main(["bias", "--device", "fake", "--readings", "100", "--calibration", str(path)])
+    assert code == 2
+    err = [x for x in capsys.readouterr().err.splitlines() if x.startswith("tactile-labjack")]
+    assert len(err) == 1 and "left reads 0.01 V, at the limit of the +-0.01 V input range" in err[0]
+    assert "right" not in err[0] and not path.exists()
+
+
+def test_a_scale_fit_with_a_clipped_load_is_refused(tmp_path, capsys, monkeypatch):
+    # 9.7 mV of offset: the 200 g load would read beyond 10 mV.
+    clipped_bench(monkeypatch, lambda load: 0.0097 + load / 6327.0)
+    path = tmp_path / "c.yaml"
+    code = cli.main(["scale", "--device", "fake", "--sensor", "left", "--calibration", str(path)])
+    assert code == 2
+    assert "at the limit of the +-0.01 V input range" in capsys.readouterr().err
+    assert not path.exists()
+
+
+def test_bias_with_a_dead_bridge_is_refused(tmp_path, capsys, monkeypatch):
+    clipped_bench(monkeypatch, lambda _load: 0.0)  # the same reading every time
+    code = cli.main(
+        ["bias", "--device", "fake", "--readings", "100", "--calibration", str(tmp_path / "c.yaml")]
+    )
+    assert code == 2
+    assert "left: every unloaded reading is the same" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(os.geteuid() != 0 or not shutil.which("setpriv"), reason="needs root")
+def test_a_previous_file_left_by_sudo_does_not_stop_the_next_save():
+    from tactile_labjack_driver.calibration import default_calibration, save_calibration
+
+    directory = Path(tempfile.mkdtemp(prefix="tgc_sudo_"))  # pytest's own is root's only
+    directory.chmod(0o777)
+    path = directory / "c.yaml"
+    save_calibration(default_calibration(), path)  # as root: the file and, next, .previous
+    save_calibration(default_calibration(), path)
+    os.chown(path, 65534, 65534)  # the file the user owns; .previous stays root's
+    code = (
+        "from tactile_labjack_driver.calibration import *\n"
+        f"save_calibration(default_calibration(), {str(path)!r})\n"
+    )
+    run = subprocess.run(
+        ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "HOME": str(directory)},
+    )
+    try:
+        assert run.returncode == 0, run.stderr  # before: PermissionError on .previous
+        assert (directory / "c.yaml.previous").stat().st_uid == 65534  # the file's, as copied
+    finally:
+        shutil.rmtree(directory)

@@ -411,10 +411,10 @@ def test_the_udev_rule_installs_for_the_u6(tmp_path):
         text=True,
     )
     assert run.returncode == 0, run.stderr
-    rule = (tmp_path / "90-labjack-u6.rules").read_text()
+    rule = (tmp_path / "70-labjack-u6.rules").read_text()
     # LabJack's USB vendor id and the U6's product id.
     assert 'ATTRS{idVendor}=="0cd5"' in rule and 'ATTRS{idProduct}=="0006"' in rule
-    assert (tmp_path / "90-labjack-u6.rules").stat().st_mode & 0o777 == 0o644
+    assert (tmp_path / "70-labjack-u6.rules").stat().st_mode & 0o777 == 0o644
 
 
 # ---- Saturation and the tare ---------------------------------------------------------------
@@ -485,3 +485,92 @@ def test_a_tare_with_bad_settings_is_refused_before_it_starts(readings, max_forc
     acquisition = Acquisition(lambda: FakeDaq(constant_volts(0, 0)), calibrated(), Clock())
     with pytest.raises(ValueError):
         acquisition.request_tare(readings, max_force)
+
+
+def test_a_tare_with_a_clipped_reading_is_refused():
+    volts = iter([(0.005, 0.001), (0.0125, 0.001), (0.005, 0.001)])
+    device = FakeDaq(lambda _i: next(volts), range_volts=0.01)
+    calibration = calibrated()
+    acquisition = Acquisition(lambda: device, calibration, Clock())
+    request = acquisition.request_tare(readings=3, max_force=100.0)
+    for _ in range(3):
+        acquisition.poll()
+    assert request.biases is None and "left at the limit of the input range" in request.error
+    assert [s.bias for s in calibration.sensors] == [0.1, -0.05]
+
+
+def test_a_tare_cancelled_while_it_completes_changes_nothing():
+    device = FakeDaq(constant_volts(0.3, 0.1))
+    calibration = calibrated()
+    acquisition = Acquisition(lambda: device, calibration, Clock())
+    request = acquisition.request_tare(readings=1, max_force=100.0)
+    # The service gives up (its timeout) just as the loop hands the last reading over.
+    original = calibration.sensors[0].newtons
+
+    def cancel_first(volts):
+        acquisition.cancel_tare("timed out")
+        return original(volts)
+
+    calibration.sensors[0].newtons = cancel_first
+    acquisition.poll()
+    assert request.biases is None and request.error == "timed out"
+    assert [s.bias for s in calibration.sensors] == [0.1, -0.05]
+
+
+@pytest.mark.parametrize("readings", [float("nan"), "5", 2.5, True])
+def test_a_tare_takes_a_whole_number_of_readings(readings):
+    acquisition = Acquisition(lambda: FakeDaq(constant_volts(0, 0)), calibrated(), Clock())
+    with pytest.raises(ValueError, match="readings"):
+        acquisition.request_tare(readings, 1.0)
+
+
+def test_the_publisher_drops_a_threshold_that_no_longer_matches_its_scale(tmp_path):
+    path = tmp_path / "c.yaml"
+    path.write_text(
+        "sensors:\n- {name: left, channel: 0, scale: 6000, scale_date: 2026-12-14, "
+        "noise_threshold: 0.2, threshold_scale: 5000}\n"
+    )
+    with pytest.raises(CalibrationError, match="computed under scale 5000"):
+        load_calibration(path)
+    lenient = load_calibration(path, drop_bad_thresholds=True)
+    assert lenient.sensors[0].noise_threshold is None and lenient.sensors[0].scale == 6000
+    assert "computed under scale 5000" in lenient.dropped[0]
+    path.write_text("sensors:\n- {name: left, channel: 0, scale: 0}\n")
+    with pytest.raises(CalibrationError, match="scale"):  # anything else still refused
+        load_calibration(path, drop_bad_thresholds=True)
+
+
+@pytest.mark.parametrize(
+    "entry, message",
+    [
+        ("scale_date: ''", "scale_date"),
+        ("scale_date: false", "scale_date"),
+        ("scale_date: yesterday", "scale_date"),
+        ("scale_date: 2024-13-45", "month must be in 1..12"),
+        (
+            "scale: 6000, scale_date: 2026-12-14, noise_threshold: 99, threshold_scale: 6000, "
+            "noise_deviation: 3.0e-5",
+            "is not noise_deviation x",
+        ),
+    ],
+)
+def test_a_calibration_date_and_threshold_must_be_what_they_say(tmp_path, entry, message):
+    path = tmp_path / "c.yaml"
+    path.write_text(f"sensors:\n- {{name: left, channel: 0, {entry}}}\n")
+    with pytest.raises(CalibrationError, match=message):
+        load_calibration(path)
+
+
+def test_a_threshold_written_by_hand_follows_a_new_scale():
+    sensor = SensorCalibration(
+        "left",
+        0,
+        6000.0,
+        0.0,
+        noise_threshold=0.21,
+        scale_date="2026-12-01",
+        threshold_scale=6000.0,
+    )
+    sensor.validate()
+    sensor.set_scale(7000.0, 0.0, "2026-12-14")
+    assert sensor.noise_threshold == pytest.approx(0.21 * 7000.0 / 6000.0)  # before: None

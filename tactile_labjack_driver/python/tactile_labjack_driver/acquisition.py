@@ -34,14 +34,19 @@ class TareRequest:
     `done` is set when it ended; then `biases` (V) or `error` (text) says how."""
 
     def __init__(self, readings: int, max_force: float):
-        if readings < 1:
-            raise ValueError("readings: at least 1")
-        if not max_force > 0.0:
-            raise ValueError("max_force: > 0 N")
+        if isinstance(readings, bool) or not isinstance(readings, int) or readings < 1:
+            raise ValueError(f"readings: an integer >= 1, got {readings!r}")
+        if (
+            isinstance(max_force, bool)
+            or not isinstance(max_force, (int, float))
+            or not (max_force > 0.0)
+        ):
+            raise ValueError(f"max_force: > 0 N, got {max_force!r}")
         self.readings = readings
         self.max_force = max_force
         self.sums: list[float] | None = None
         self.count = 0
+        self.saturated: set[str] = set()  # sensors at the range limit during the tare
         self.done = threading.Event()
         self.biases: list[float] | None = None
         self.error = ""
@@ -141,9 +146,9 @@ class Acquisition:
                 stamp, f"device returned {volts!r} for {len(self.calibration.sensors)} sensors"
             )
             return None
-        self._feed_tare(volts)
         limit = SATURATION * getattr(self._device, "range_volts", math.inf)
         saturated = [abs(v) >= limit for v in volts]
+        self._feed_tare(volts, saturated)
         forces = self.calibration.newtons(volts)
         if self._filtered is None or self._smoothing == 1.0:
             self._filtered = forces
@@ -187,10 +192,15 @@ class Acquisition:
             raise DaqError(f"cannot tare: {request.error}")
         return request.biases
 
-    def _feed_tare(self, volts: list[float]) -> None:
+    def _feed_tare(self, volts: list[float], saturated: list[bool]) -> None:
         request = self._tare
         if request is None:
             return
+        request.saturated |= {
+            sensor.name
+            for sensor, flag in zip(self.calibration.sensors, saturated, strict=True)
+            if flag
+        }
         request.sums = (
             list(volts)
             if request.sums is None
@@ -206,8 +216,16 @@ class Acquisition:
             if abs(sensor.newtons(mean)) > request.max_force
         ]
         with self._tare_lock:
-            if self._tare is request:
-                self._tare = None
+            if self._tare is not request:
+                return  # cancelled or replaced meanwhile: it has ended, and changes nothing
+            self._tare = None
+        if request.saturated:
+            request.finish(
+                None,
+                f"{', '.join(sorted(request.saturated))} at the limit of the input range during "
+                "the tare: no bias can be measured",
+            )
+            return
         if loaded:
             request.finish(
                 None,

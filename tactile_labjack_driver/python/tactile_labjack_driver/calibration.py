@@ -13,6 +13,7 @@ stored under the placeholder scale, and a file in which the two disagree is refu
 
 from __future__ import annotations
 
+import datetime
 import math
 import os
 import shutil
@@ -68,6 +69,13 @@ class SensorCalibration:
             value = getattr(self, key)
             if value is not None and not (math.isfinite(value) and value > 0.0):
                 raise CalibrationError(f"{where}.{key}: > 0 {unit}, got {value!r}")
+        if self.scale_date is not None:
+            try:
+                datetime.date.fromisoformat(str(self.scale_date))
+            except ValueError as error:
+                raise CalibrationError(
+                    f"{where}.scale_date: the date of the fit, YYYY-MM-DD, got {self.scale_date!r}"
+                ) from error
         if self.noise_threshold is None:
             return
         if self.scale_date is None:
@@ -81,6 +89,13 @@ class SensorCalibration:
             raise CalibrationError(
                 f"{where}.noise_threshold: computed under scale {self.threshold_scale!r} N/V, "
                 f"but the scale is {self.scale!r} N/V: run `tactile-labjack bias` again"
+            )
+        if self.noise_deviation is not None and not math.isclose(
+            self.noise_threshold, self.noise_deviation * abs(self.threshold_scale), rel_tol=1e-6
+        ):
+            raise CalibrationError(
+                f"{where}.noise_threshold: {self.noise_threshold!r} N is not noise_deviation x "
+                f"|threshold_scale| = {self.noise_deviation * abs(self.threshold_scale)!r} N"
             )
 
     @property
@@ -99,6 +114,9 @@ class SensorCalibration:
         self._derive_threshold()
 
     def _derive_threshold(self) -> None:
+        if self.noise_deviation is None and self.noise_threshold and self.threshold_scale:
+            # A threshold without its deviation (written by hand): it was one under its scale.
+            self.noise_deviation = self.noise_threshold / abs(self.threshold_scale)
         if self.scaled and self.noise_deviation is not None:
             self.noise_threshold = self.noise_deviation * abs(self.scale)
             self.threshold_scale = self.scale
@@ -112,6 +130,7 @@ class SensorCalibration:
 @dataclass
 class Calibration:
     sensors: list[SensorCalibration] = field(default_factory=list)
+    dropped: list[str] = field(default_factory=list, compare=False)  # see load_calibration
 
     @property
     def channels(self) -> tuple[int, ...]:
@@ -140,14 +159,18 @@ def default_calibration() -> Calibration:
     return Calibration([SensorCalibration("left", 0), SensorCalibration("right", 2)])
 
 
-def load_calibration(path: str | os.PathLike) -> Calibration:
+def load_calibration(path: str | os.PathLike, drop_bad_thresholds: bool = False) -> Calibration:
+    """The calibration in `path`, validated. `drop_bad_thresholds`: a noise threshold that
+    does not match its scale is dropped (with `dropped` naming the sensors) instead of
+    refused, for the publisher, which converts volts to newtons and never uses it."""
     try:
         with open(path) as stream:
             data = yaml.safe_load(stream)
     except OSError as error:
         raise CalibrationError(f"cannot read calibration file {path}: {error}") from error
-    except yaml.YAMLError as error:
-        raise CalibrationError(f"calibration file {path} is not YAML: {error}") from error
+    except (yaml.YAMLError, ValueError) as error:  # ValueError: a date YAML cannot build
+        text = " ".join(str(error).split())
+        raise CalibrationError(f"calibration file {path} is not YAML: {text}") from error
     if not isinstance(data, dict) or not isinstance(data.get("sensors"), list):
         raise CalibrationError(f"{path}: expected a mapping with a 'sensors' list")
     known = {
@@ -189,8 +212,34 @@ def load_calibration(path: str | os.PathLike) -> Calibration:
         except (TypeError, ValueError) as error:
             raise CalibrationError(f"{path}: sensors[{index}]: {error}") from error
     calibration = Calibration(sensors)
+    calibration.dropped = []
+    if drop_bad_thresholds:
+        for sensor in sensors:
+            try:
+                sensor.validate()
+            except CalibrationError as error:
+                if ".noise_threshold" not in str(error):
+                    raise
+                sensor.noise_threshold = sensor.threshold_scale = None
+                calibration.dropped.append(str(error))
     calibration.validate()
     return calibration
+
+
+def _keep_previous(path: Path, previous: os.stat_result) -> None:
+    """`path` copied to `<path>.previous`, renamed into place (so that a `.previous` left by
+    another user, a run with sudo, does not stop the save) with the file's mode and owner."""
+    handle, copy = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.previous.")
+    os.close(handle)
+    try:
+        shutil.copyfile(path, copy)
+        os.chmod(copy, stat.S_IMODE(previous.st_mode))
+        if os.geteuid() == 0:
+            os.chown(copy, previous.st_uid, previous.st_gid)
+        os.replace(copy, path.with_name(path.name + ".previous"))
+    except BaseException:
+        Path(copy).unlink(missing_ok=True)
+        raise
 
 
 def _number(entry: dict, key: str, default):
@@ -223,7 +272,7 @@ def save_calibration(calibration: Calibration, path: str | os.PathLike) -> Path:
         if previous is not None and os.geteuid() == 0:
             os.chown(temporary, previous.st_uid, previous.st_gid)
         if previous is not None:  # copied, so that `path` itself is never missing
-            shutil.copy2(path, path.with_name(path.name + ".previous"))
+            _keep_previous(path, previous)
         os.replace(temporary, path)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)

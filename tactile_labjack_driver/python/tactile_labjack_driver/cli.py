@@ -101,9 +101,16 @@ def run_bias(args) -> int:
             rows[i] = device.read_volts()
     finally:
         device.close()
+    _check_in_range(device, calibration.names, rows)
     stats = procedures.bias_statistics(
         rows, calibration.names, [abs(s.scale) for s in calibration.sensors], args.margin
     )
+    flat = [s.name for s in stats if s.max_deviation == 0.0]
+    if flat:
+        raise CalibrationError(
+            f"{', '.join(flat)}: every unloaded reading is the same, which a live bridge never "
+            "gives: check the wiring (tactile-labjack monitor)"
+        )
     for sensor, s in zip(calibration.sensors, stats, strict=True):
         sensor.set_noise(s.mean, args.margin * s.max_deviation)
     print(f"\nTable I ({args.readings} unloaded readings, V)")
@@ -122,9 +129,29 @@ def run_bias(args) -> int:
     return _save(calibration, args.calibration, "biases", {"unloaded_volts": rows.tolist()})
 
 
-def _average(device, readings, index, label):
+def _average(device, readings, index, label, name):
     values = [device.read_volts()[index] for _ in tqdm(range(readings), desc=label, leave=False)]
+    _check_in_range(device, [name], np.asarray(values)[:, None])
     return float(np.mean(values))
+
+
+def _check_in_range(device, names, rows) -> None:
+    """Refuses readings (rows x sensors) at the limit of the device's input range: clipped,
+    they would bias the fit or the noise, and the publisher would give NaN there."""
+    from .acquisition import SATURATION
+
+    range_volts = getattr(device, "range_volts", math.inf)
+    peaks = np.abs(np.asarray(rows, dtype=float)).max(axis=0)
+    clipped = [
+        f"{n} reads {p:.4g} V"
+        for n, p in zip(names, peaks, strict=True)
+        if p >= SATURATION * range_volts
+    ]
+    if clipped:
+        raise CalibrationError(
+            f"{', '.join(clipped)}, at the limit of the +-{range_volts:g} V input range (the "
+            "readings are clipped): take weight off, or check the bridge's offset"
+        )
 
 
 def run_scale(args) -> int:
@@ -145,7 +172,7 @@ def run_scale(args) -> int:
                 print(message)
             else:
                 _prompt(message)
-            volts.append(_average(device, args.readings, index, f"{grams:g} g"))
+            volts.append(_average(device, args.readings, index, f"{grams:g} g", args.sensor))
     finally:
         device.close()
     fit = procedures.fit_scale(volts, loads)
@@ -463,3 +490,7 @@ def main(argv: list[str] | None = None) -> int:
     except (KeyboardInterrupt, EOFError):
         print(f"\ntactile-labjack {args.command}: interrupted, nothing written", file=sys.stderr)
         return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

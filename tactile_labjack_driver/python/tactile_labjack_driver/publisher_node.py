@@ -64,7 +64,11 @@ class PublisherNode:
             lambda name, default: rospy.get_param("~" + name, default)
         )
         if settings.calibration:
-            self.calibration = load_calibration(settings.calibration)
+            # The noise thresholds are the calibration commands' business: one that no longer
+            # matches its scale is dropped with a warning, not a reason to publish nothing.
+            self.calibration = load_calibration(settings.calibration, drop_bad_thresholds=True)
+            for reason in self.calibration.dropped:
+                rospy.logwarn(f"labjack_publisher: ignored {reason}")
         else:
             self.calibration = default_calibration()
             rospy.logwarn(
@@ -115,6 +119,7 @@ class PublisherNode:
         self.frequency = FrequencyStatus(FrequencyStatusParam(self.frequency_bounds, 0.1, 5))
         self.updater.add(self.frequency)
         self.stream_counts = (0, 0, 0)
+        self.saturated_since_report: set[str] = set()
         self.published = 0
         self.rate_window = (rospy.get_time(), 0)
         self.measured_rate = 0.0
@@ -148,13 +153,9 @@ class PublisherNode:
         now = rospy.get_time()
         last = self.acquisition.last_sample
         age = now - last.stamp if last else float("inf")
-        saturated = [
-            name
-            for name, flag in zip(
-                self.calibration.names, last.saturated if last else [], strict=False
-            )
-            if flag
-        ]
+        # Saturated since the last report, however briefly (diagnostics come about once a
+        # second, samples 200 times).
+        saturated, self.saturated_since_report = sorted(self.saturated_since_report), set()
         if self.acquisition.state != "connected":
             status.summary(DiagnosticStatus.ERROR, f"device down: {self.acquisition.last_error}")
         elif saturated:
@@ -211,6 +212,7 @@ class PublisherNode:
     def publish(self, sample):
         if any(sample.saturated):
             names = [n for n, f in zip(self.calibration.names, sample.saturated, strict=True) if f]
+            self.saturated_since_report.update(names)
             rospy.logerr_throttle(
                 5, f"labjack_publisher: {', '.join(names)} at the input range limit (NaN)"
             )
@@ -243,7 +245,7 @@ def main():
     rospy.init_node("labjack_publisher")
     try:
         node = PublisherNode()
-    except (CalibrationError, ValueError) as error:
+    except (CalibrationError, ValueError, TypeError) as error:
         rospy.logfatal(f"labjack_publisher: {error}")
         return 1
     node.spin()

@@ -55,17 +55,19 @@ def read_settings(get: Callable[[str, object], object]) -> PublisherSettings:
         smoothing=number("smoothing", d.smoothing),
         topic=str(get("topic", d.topic)),
         frame_id=str(get("frame_id", d.frame_id)),
-        serial=None if get("serial", None) in (None, "", 0) else number("serial", None, int),
+        serial=None if get("serial", None) in (None, "") else number("serial", None, int),
         gain_index=number("gain_index", d.gain_index, int),
         resolution_index=number("resolution_index", d.resolution_index, int),
         tare_readings=number("tare_readings", d.tare_readings, int),
         tare_max_force=number("tare_max_force", d.tare_max_force),
         save_tare=get("save_tare", d.save_tare),
-        fake_volts=[float(v) for v in get("fake/volts", [])],
+        fake_volts=_volts(get("fake/volts", [])),
         fake_noise=number("fake/noise", d.fake_noise),
         fake_unplug_after=number("fake/unplug_after", d.fake_unplug_after, int),
         fake_seed=number("fake/seed", d.fake_seed, int),
     )
+    if s.serial is not None and s.serial <= 0:
+        raise ValueError(f"~serial: the U6's serial number (> 0), got {s.serial!r}")
     if s.device not in ("u6", "fake"):
         raise ValueError(f"~device: 'u6' or 'fake', got {s.device!r}")
     if s.mode not in ("stream", "command"):
@@ -90,3 +92,11 @@ def read_settings(get: Callable[[str, object], object]) -> PublisherSettings:
     if not s.fake_noise >= 0.0:
         raise ValueError(f"~fake/noise: >= 0 V, got {s.fake_noise!r}")
     return s
+
+
+def _volts(value) -> list[float]:
+    if not isinstance(value, (list, tuple)) or not all(
+        isinstance(v, (int, float)) and not isinstance(v, bool) for v in value
+    ):
+        raise ValueError(f"~fake/volts: a list of numbers (V), one per sensor, got {value!r}")
+    return [float(v) for v in value]
