@@ -7,17 +7,29 @@ values."""
 
 import itertools
 import math
+import os
+import shutil
+import subprocess
+import tempfile
 import threading
 import unittest
 
+import rospkg
 import rospy
 import rostest
+import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from ros_test_support import wait_for
 from std_srvs.srv import Trigger
 from tactile_grasp_controller.msg import TactileForces
 
 RATE = 200.0  # Hz, as in labjack_publisher.test
+
+
+def package_file(relative):
+    return os.path.join(rospkg.RosPack().get_path("tactile_grasp_controller"), relative)
+
+
 EXPECTED = [10.0 * (0.5 - 0.1), 20.0 * (-0.25 - 0.0)]  # N, from the test calibration
 
 
@@ -112,6 +124,41 @@ class LabJackPublisher(unittest.TestCase):
 
         wait_for(lambda: any(frequency()), 10, "the frequency status of labjack")
         self.assertEqual(list(frequency())[-1].level, DiagnosticStatus.OK)
+
+    def test_7_a_tare_can_be_saved_to_the_calibration_file(self):
+        # A node of its own on a copy of the calibration, so that the package's stays as it is.
+        directory = tempfile.mkdtemp(prefix="tgc_tare_")
+        path = os.path.join(directory, "calibration.yaml")
+        shutil.copy(package_file("test/ros/labjack_calibration.yaml"), path)
+        node = subprocess.Popen(
+            [
+                "rosrun",
+                "tactile_grasp_controller",
+                "labjack_publisher.py",
+                "__name:=saving_labjack",
+                "_device:=fake",
+                f"_calibration:={path}",
+                "_save_tare:=true",
+                "_tare_max_force:=10.0",
+                "_gain_index:=0",
+                "_topic:=/saving/tactile_forces",
+                "_fake/volts:=[0.5, -0.25]",
+            ]
+        )
+        try:
+            rospy.wait_for_service("/saving_labjack/tare", 20)
+            response = rospy.ServiceProxy("/saving_labjack/tare", Trigger)()
+            self.assertTrue(response.success, response.message)
+            self.assertIn(f"saved to {path}", response.message)
+            with open(path) as stream:
+                saved = yaml.safe_load(stream)["sensors"]
+            self.assertAlmostEqual(saved[0]["bias"], 0.5, delta=1e-9)
+            self.assertAlmostEqual(saved[1]["bias"], -0.25, delta=1e-9)
+            self.assertTrue(os.path.exists(path + ".previous"))  # the one before, kept
+        finally:
+            node.terminate()
+            node.wait(timeout=20)
+            shutil.rmtree(directory)
 
     def test_3_a_device_failure_shows_in_diagnostics_and_stops_publication(self):
         def failing_status():

@@ -84,6 +84,9 @@ class Stream(unittest.TestCase):
             return values.get("missed scans")
 
         wait_for(lambda: missed() == "10", 20, "10 missed scans in diagnostics")
+        # The U6's serial number (the stand-in's) names the hardware.
+        status = self.latest_status("stream_labjack: tactile sensors")
+        self.assertEqual(status.hardware_id, "LabJack U6 360012345")
         frequency = self.latest_status("stream_labjack: FrequencyStatus")
         self.assertIsNotNone(frequency)
         self.assertEqual(frequency.level, DiagnosticStatus.OK, frequency.message)
