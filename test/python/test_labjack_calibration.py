@@ -431,15 +431,22 @@ def test_a_previous_file_left_by_sudo_does_not_stop_the_next_save():
     save_calibration(default_calibration(), path)  # as root: the file and, next, .previous
     save_calibration(default_calibration(), path)
     os.chown(path, 65534, 65534)  # the file the user owns; .previous stays root's
-    code = (
+
+    def as_nobody(code):
+        return subprocess.run(
+            ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", sys.executable]
+            + ["-c", code],
+            capture_output=True,
+            text=True,
+            env={**os.environ, "HOME": str(directory)},
+        )
+
+    if as_nobody("import tactile_labjack_driver.calibration").returncode != 0:
+        shutil.rmtree(directory)
+        pytest.skip("user nobody cannot run this checkout's Python (a private directory)")
+    run = as_nobody(
         "from tactile_labjack_driver.calibration import *\n"
         f"save_calibration(default_calibration(), {str(path)!r})\n"
-    )
-    run = subprocess.run(
-        ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", sys.executable, "-c", code],
-        capture_output=True,
-        text=True,
-        env={**os.environ, "HOME": str(directory)},
     )
     try:
         assert run.returncode == 0, run.stderr  # before: PermissionError on .previous
