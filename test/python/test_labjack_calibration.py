@@ -433,9 +433,9 @@ def test_a_previous_file_left_by_sudo_does_not_stop_the_next_save():
     os.chown(path, 65534, 65534)  # the file the user owns; .previous stays root's
 
     def as_nobody(code):
+        nobody = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
         return subprocess.run(
-            ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", sys.executable]
-            + ["-c", code],
+            [*nobody, sys.executable, "-c", code],
             capture_output=True,
             text=True,
             env={**os.environ, "HOME": str(directory)},
