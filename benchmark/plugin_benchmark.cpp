@@ -253,43 +253,21 @@ BENCHMARK(BM_MemoryWalk)
     ->Repetitions(5)
     ->ReportAggregatesOnly(true)
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_JtcUpdate)
-    ->Args({kFollowing, 0})
-    ->Args({kOneContact, 0})
-    ->Args({kForceControl, 0})
-    ->UseManualTime()
-    ->Iterations(100000)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true)
-    ->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_PluginUpdate)
-    ->Args({kFollowing, 0})
-    ->Args({kOneContact, 0})
-    ->Args({kForceControl, 0})
-    ->UseManualTime()
-    ->Iterations(100000)
-    ->Repetitions(5)
-    ->ReportAggregatesOnly(true)
-    ->Unit(benchmark::kMicrosecond);
-// Cold cycles: each timed cycle right after the caches and TLBs were emptied (Arg 1 = 1).
-BENCHMARK(BM_JtcUpdate)
-    ->Args({kFollowing, 1})
-    ->Args({kOneContact, 1})
-    ->Args({kForceControl, 1})
-    ->UseManualTime()
-    ->Iterations(2000)
-    ->Repetitions(3)
-    ->ReportAggregatesOnly(true)
-    ->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_PluginUpdate)
-    ->Args({kFollowing, 1})
-    ->Args({kOneContact, 1})
-    ->Args({kForceControl, 1})
-    ->UseManualTime()
-    ->Iterations(2000)
-    ->Repetitions(3)
-    ->ReportAggregatesOnly(true)
-    ->Unit(benchmark::kMicrosecond);
+// The three phases, timed warm (Arg 1 = 0: 100,000 cycles, 5 repetitions) or cold (Arg 1 = 1:
+// each timed cycle right after the caches and TLBs were emptied; 2,000 cycles, 3 repetitions).
+template <int kCold>
+void phases(benchmark::internal::Benchmark* b) {
+  for (const int phase : {kFollowing, kOneContact, kForceControl}) b->Args({phase, kCold});
+  b->UseManualTime()
+      ->Iterations(kCold ? 2000 : 100000)
+      ->Repetitions(kCold ? 3 : 5)
+      ->ReportAggregatesOnly(true)
+      ->Unit(benchmark::kMicrosecond);
+}
+BENCHMARK(BM_JtcUpdate)->Apply(phases<0>);
+BENCHMARK(BM_PluginUpdate)->Apply(phases<0>);
+BENCHMARK(BM_JtcUpdate)->Apply(phases<1>);
+BENCHMARK(BM_PluginUpdate)->Apply(phases<1>);
 
 }  // namespace
 

@@ -47,6 +47,15 @@ def read_for(stream, seconds):
     return scans
 
 
+def poll_for(acquisition, seconds, enough=None):
+    """The samples `acquisition.poll_scans()` gives in `seconds` (or until `enough`)."""
+    samples, end = [], time.monotonic() + seconds
+    while time.monotonic() < end and (enough is None or len(samples) < enough):
+        samples += acquisition.poll_scans()
+        time.sleep(0.01)
+    return samples
+
+
 # ---- Command/response -----------------------------------------------------------------
 
 
@@ -149,11 +158,7 @@ def test_an_unplugged_stream_fails_and_the_acquisition_reconnects_after_replug(u
     acquisition = Acquisition(
         lambda: LabJackU6Stream(scan_rate=RATE), calibration, time.monotonic, backoff_initial=0.05
     )
-    end = time.monotonic() + 0.3
-    before = []
-    while time.monotonic() < end:
-        before += acquisition.poll_scans()
-        time.sleep(0.01)
+    before = poll_for(acquisition, 0.3)
     assert len(before) > 30 and acquisition.state == "connected"
     u6.unplugged = True
     end = time.monotonic() + 2.0
@@ -163,10 +168,7 @@ def test_an_unplugged_stream_fails_and_the_acquisition_reconnects_after_replug(u
     assert acquisition.state == "disconnected"
     assert "USB error streaming" in acquisition.last_error
     u6.unplugged = False
-    after, end = [], time.monotonic() + 3.0
-    while time.monotonic() < end and len(after) < 30:
-        after += acquisition.poll_scans()
-        time.sleep(0.01)
+    after = poll_for(acquisition, 3.0, enough=30)
     assert len(after) >= 30 and acquisition.last_gap is not None
     assert after[0].stamp > before[-1].stamp
     acquisition.close()
