@@ -4,7 +4,7 @@ timing, without the USB's transfer time (the stand-in answers at once).
 
   command: `Acquisition.poll()` in a loop paced at 150 Hz, as the publisher runs it; each
            reading is stamped on the host just before it is read.
-  stream:  200 scans/s on the scan clock, drained by the same loop.
+  stream:  150 scans/s on the scan clock, drained by the same loop.
 
 Jitter: the deviation of each stamp interval from the nominal period. Latency: from a
 sample's stamp to the moment the loop has it."""
@@ -57,7 +57,11 @@ def main() -> None:
     u6_standin.install(u6_standin.StandInExodriver([device]))
     results = {
         "command (polled at 150 Hz)": run(LabJackU6, 1.0 / LOOP),
-        "stream (200 scans/s)": run(lambda: LabJackU6Stream(scan_rate=200.0), 1.0 / 200.0),
+        # Its period is the U6's divided clock's (4 MHz / 26667), not exactly 1 / 150 s.
+        "stream (150 scans/s)": run(
+            lambda: LabJackU6Stream(scan_rate=150.0),
+            1.0 / LabJackU6Stream(scan_rate=150.0).scan_rate,
+        ),
     }
     print(f"LabJack driver on the Exodriver stand-in, {DURATION:.0f} s per mode:")
     for mode, r in results.items():

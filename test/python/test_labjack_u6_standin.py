@@ -15,7 +15,7 @@ from tactile_labjack_driver.daq import DaqError
 from tactile_labjack_driver.labjack_u6 import LabJackU6
 from tactile_labjack_driver.labjack_u6_stream import LabJackU6Stream
 
-RATE = 200.0  # Hz, scans per second in stream mode
+RATE = 150.0  # Hz, scans per second in stream mode (the U6 allows 178 for 2 bridges at x1000)
 
 
 def bridges(channel, _t):
@@ -126,7 +126,9 @@ def test_stream_scans_are_stamped_by_the_scan_clock(u6):
     # After the first second (the anchor settles on the least delayed packet) the stamps are
     # exactly 1 / rate apart: the device's clock, not the host's.
     settled = np.diff(stamps[stamps > stamps[0] + 1.0])
-    assert np.abs(settled - 1.0 / RATE).max() < 1e-9
+    # The rate the device's divider gives: 4 MHz / 26667 = 149.998 Hz.
+    assert stream.scan_rate == pytest.approx(4e6 / 26667)
+    assert np.abs(settled - 1.0 / stream.scan_rate).max() < 1e-9
     assert (np.diff(stamps) > 0).all()
     # A scan is never stamped after it was read, and is read within 50 ms.
     latency = arrivals - stamps
@@ -138,7 +140,7 @@ def test_stream_scans_are_stamped_by_the_scan_clock(u6):
 def test_missed_scans_are_counted_from_the_stream(u6):
     u6.overflow_after = 60  # auto-recovery ends in packet 60: 10 scans discarded
     u6.overflow_scans = 10
-    u6.drop_packets = {120}  # one scan per packet at 200 Hz: one scan lost on USB
+    u6.drop_packets = {120}  # one scan per packet at 150 Hz: one scan lost on USB
     stream = LabJackU6Stream(scan_rate=RATE)
     stream.open()
     try:
@@ -146,7 +148,7 @@ def test_missed_scans_are_counted_from_the_stream(u6):
     finally:
         stream.close()
     assert (stream.missed_scans, stream.lost_packets) == (11, 1)
-    gaps = np.round(np.diff([s[1] for s in scans]) * RATE).astype(int)
+    gaps = np.round(np.diff([s[1] for s in scans]) * stream.scan_rate).astype(int)
     # The stamps keep to the scan clock across both: a gap of 11 scans (the 10 discarded and
     # the dummy), one of 2 (the lost packet); no dummy scan (0xFFFF, +10 mV) is published.
     assert sorted(gaps[gaps > 1].tolist()) == [2, 11]
@@ -166,10 +168,50 @@ def test_an_unplugged_stream_fails_and_the_acquisition_reconnects_after_replug(u
         acquisition.poll_scans()
         time.sleep(0.01)
     assert acquisition.state == "disconnected"
-    assert "USB error streaming" in acquisition.last_error
+    # The Exodriver answers an unplugged U6 with 0 bytes, never an error: a silence of 1 s.
+    assert "no scan from the LabJack U6" in acquisition.last_error
     u6.unplugged = False
     after = poll_for(acquisition, 3.0, enough=30)
     assert len(after) >= 30 and acquisition.last_gap is not None
     assert after[0].stamp > before[-1].stamp
     acquisition.close()
     assert not u6.claimed
+
+
+def test_the_stamps_follow_the_rate_the_device_really_scans_at(u6):
+    # 61 Hz: the 48 MHz / 256 clock divides to 3074, so the U6 scans at 60.9954 Hz.
+    stream = LabJackU6Stream(scan_rate=61.0)
+    assert stream.scan_rate == pytest.approx(187500.0 / 3074)
+    stream.open()
+    try:
+        scans = read_for(stream, 2.5)
+    finally:
+        stream.close()
+    stamps = np.array([s[1] for s in scans])
+    settled = np.diff(stamps[stamps > stamps[0] + 1.0])
+    assert np.abs(settled - 3074 / 187500.0).max() < 1e-9  # not 1 / 61: 76 ppm apart
+
+
+@pytest.mark.parametrize(
+    "settings",
+    [
+        dict(scan_rate=200.0),  # above 178 Hz: 2 bridges at x1000
+        dict(scan_rate=10.0),  # LabJackPython would choose the packet size itself
+        dict(scan_rate=150.0, resolution_index=9),  # the hi-res converter does not stream
+        dict(channels=(0, 2, 4), gain_index=3, scan_rate=150.0),  # 118 Hz for 3 at x1000
+    ],
+)
+def test_stream_settings_beyond_the_u6s_are_refused(settings):
+    with pytest.raises(ValueError, match=r"scan_rate|resolution_index"):
+        LabJackU6Stream(**settings)
+
+
+def test_a_lost_first_packet_is_counted(u6):
+    u6.drop_packets = {0}
+    stream = LabJackU6Stream(scan_rate=RATE)
+    stream.open()
+    try:
+        read_for(stream, 0.3)
+    finally:
+        stream.close()
+    assert (stream.lost_packets, stream.missed_scans) == (1, 1)

@@ -91,15 +91,18 @@ class StandInU6:
 
     # ---- USB transfers ----------------------------------------------------------------
 
+    # An unplugged U6: the Exodriver's transfers return 0 bytes on a libusb error (never -1,
+    # labjackusb.c's LJUSB_DoTransfer), so LabJackPython sees short writes and empty reads.
+
     def write(self, data: list[int]) -> int:
         if self.unplugged:
-            raise OSError(19, "No such device")
+            return 0
         self._pending = [] if self.silent else self._respond(data)
         return len(data)
 
     def read(self, size: int) -> list[int]:
         if self.unplugged:
-            raise OSError(19, "No such device")
+            return []
         answer, self._pending = self._pending[:size], []
         return answer
 
@@ -190,32 +193,33 @@ class StandInU6:
 
     def stream_read(self, size: int, timeout_ms: int) -> bytes:
         """What LJUSB_StreamTO returns: whole packets, as many as asked for once the scan
-        clock has made them (waiting up to the timeout, then what there is)."""
+        clock has made their scans (waiting up to the timeout, then what there is); nothing
+        from an unplugged U6 (0 bytes at once, as the Exodriver returns on a USB error)."""
         s = self.stream
-        if self.unplugged:
-            raise OSError(19, "No such device")
-        if s is None or s["started"] is None:
+        if self.unplugged or s is None or s["started"] is None:
             return b""
         per_packet = s["samples_per_packet"] // len(s["channels"])  # scans
         wanted = max(1, size // (14 + 2 * s["samples_per_packet"]))
         deadline = time.monotonic() + timeout_ms / 1000.0
-        while True:
-            made = int((time.monotonic() - s["started"]) * s["scan_rate"])  # scans so far
-            ready = (made - s["scan"]) // per_packet
-            if ready >= wanted or time.monotonic() >= deadline:
-                break
-            time.sleep(min(0.001, max(0.0, deadline - time.monotonic())))
-            if self.unplugged:
-                raise OSError(19, "No such device")
         packets = []
-        while len(packets) < min(wanted, ready):
-            packet = self._stream_packet(s, per_packet)
-            if packet is not None:
-                packets.append(packet)
-            made_now = int((time.monotonic() - s["started"]) * s["scan_rate"]) - s["scan"]
-            if made_now < per_packet:
+        while len(packets) < wanted:
+            made = int((time.monotonic() - s["started"]) * s["scan_rate"])  # scans so far
+            if made >= s["scan"] + self._scans_needed(s, per_packet):
+                packet = self._stream_packet(s, per_packet)
+                if packet is not None:
+                    packets.append(packet)
+                continue
+            if time.monotonic() >= deadline or self.unplugged:
                 break
+            time.sleep(0.001)
         return bytes(b for p in packets for b in p)
+
+    def _scans_needed(self, s: dict, per_packet: int) -> int:
+        """Scans the next packet's data needs made: the discarded ones too for the packet
+        that ends an overflow."""
+        if self.overflow_after is not None and s["packet"] == self.overflow_after:
+            return self.overflow_scans + per_packet - 1
+        return per_packet
 
     def _stream_packet(self, s: dict, per_packet: int) -> list[int] | None:
         """The next packet, or None when it is lost on the way (its counter is used up)."""

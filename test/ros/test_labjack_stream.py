@@ -15,7 +15,8 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from ros_test_support import wait_for
 from tactile_grasp_controller.msg import TactileForces
 
-RATE = 200.0  # Hz, ~scan_rate in labjack_stream.test
+RATE = 150.0  # Hz, ~scan_rate in labjack_stream.test
+PERIOD = 26667 / 4e6  # s: the U6 divides its 4 MHz clock by 26667 for it (149.998 Hz)
 EXPECTED = [10.0 * (0.004 - 0.1), 20.0 * (-0.002 - 0.0)]  # N, under the test calibration
 
 
@@ -60,10 +61,10 @@ class Stream(unittest.TestCase):
         stamps = np.array([m.header.stamp.to_sec() for _, m in received])
         arrivals = np.array([t for t, _ in received])
         # After the anchor settled (1 s): 1 / rate apart, but for the overflow's gap of 11.
-        steps = np.round(np.diff(stamps[stamps > stamps[0] + 1.0]) * RATE)
+        steps = np.round(np.diff(stamps[stamps > stamps[0] + 1.0]) / PERIOD)
         gaps = np.diff(stamps[stamps > stamps[0] + 1.0])
         even = gaps[steps == 1]
-        self.assertLess(np.abs(even - 1.0 / RATE).max(), 1e-6)
+        self.assertLess(np.abs(even - PERIOD).max(), 1e-6)
         self.assertTrue(set(steps.astype(int).tolist()) <= {1, 11})
         self.assertTrue((np.diff(stamps) > 0).all())
         span = stamps[-1] - stamps[0]

@@ -30,6 +30,28 @@ from .daq import DaqError
 from .labjack_u6 import GAIN_X1000, LabJackU6, _one_line
 
 PACKET_PERIOD = 0.005  # s: scans per packet are chosen so that a packet comes this often
+MIN_SCAN_RATE = 25.0  # Hz: below it LabJackPython chooses the packet size itself
+# The U6's maximum scan rates at resolution index 1 (datasheet, table 3.2.1): samples per
+# second over every channel, by gain index (x1, x10, x100, x1000); one channel alone: 50 k.
+MAX_SAMPLE_RATE = {0: 50000.0, 1: 4400.0, 2: 888.0, 3: 356.0}
+
+
+def max_scan_rate(gain_index: int, channels: int) -> float:
+    return 50000.0 if channels == 1 else MAX_SAMPLE_RATE[gain_index] / channels
+
+
+def scan_clock_settings(rate: float) -> tuple[int, bool, int, float]:
+    """(InternalStreamClockFrequency, DivideClockBy256, ScanInterval, the actual scan rate)
+    for a wanted rate, with the clocks LabJackPython would choose, the interval rounded to
+    the nearest (not down), and the rate the device will really scan at."""
+    if rate >= 732.43304:
+        clock, internal, divide = 48e6, 1, False
+    elif rate >= 61.03515:
+        clock, internal, divide = 4e6, 0, False
+    else:
+        clock, internal, divide = 48e6 / 256, 1, True
+    interval = max(1, min(65535, round(clock / rate)))
+    return internal, divide, interval, clock / interval
 
 
 class ScanClock:
@@ -83,7 +105,8 @@ class LabJackU6Stream:
         self,
         channels: Sequence[int] = (0, 2),
         gain_index: int = GAIN_X1000,
-        scan_rate: float = 200.0,
+        scan_rate: float = 150.0,
+        resolution_index: int = 0,
         u6_module=None,
         serial: int | None = None,
         clock: Callable[[], float] = time.monotonic,
@@ -92,11 +115,23 @@ class LabJackU6Stream:
     ):
         # The channel checks and the open sequence are command/response mode's.
         self._command = LabJackU6(channels, gain_index, 0, u6_module, serial)
-        if not (math.isfinite(scan_rate) and 1.0 <= scan_rate <= 4000.0):
-            raise ValueError(f"scan_rate: 1 to 4000 Hz, got {scan_rate!r}")
+        n = len(self._command.channels)
+        if n > 24:
+            raise ValueError("channels: at most 24 in one stream")
+        limit = max_scan_rate(gain_index, n)
+        if not (math.isfinite(scan_rate) and MIN_SCAN_RATE <= scan_rate <= limit):
+            raise ValueError(
+                f"scan_rate: {MIN_SCAN_RATE:g} to {limit:g} Hz for {n} channel(s) at gain index "
+                f"{gain_index} (the U6's stream limit), got {scan_rate!r}"
+            )
+        if resolution_index not in range(0, 9):
+            raise ValueError("resolution_index: 0 (as 1) to 8 in stream mode")
         self.channels = self._command.channels
         self.range_volts = self._command.range_volts
-        self.scan_rate = scan_rate
+        self.resolution_index = max(1, resolution_index)
+        self._clock_settings = scan_clock_settings(scan_rate)
+        self.requested_rate = scan_rate
+        self.scan_rate = self._clock_settings[3]  # what the device's divider gives
         self.serial = serial
         self._clock = clock
         self._anchor_bound = anchor_bound
@@ -110,6 +145,7 @@ class LabJackU6Stream:
         self.scan_clock: ScanClock | None = None
         self.missed_scans = 0
         self.lost_packets = 0
+        self.dropped_scans = 0  # read by nobody for max_queue scans: the oldest went
         self.serial_number = None
 
     @property
@@ -121,16 +157,23 @@ class LabJackU6Stream:
         device = self._command._device
         self.serial_number = self._command.serial_number
         n = len(self.channels)
-        scans_per_packet = max(1, min(25 // n, round(self.scan_rate * PACKET_PERIOD)))
+        # Whole scans per packet, under 25 samples so that LabJackPython reads one packet at a
+        # time (the dummy scan of an auto-recovery packet then opens its block).
+        scans_per_packet = max(1, min(24 // n, round(self.scan_rate * PACKET_PERIOD)))
+        internal, divide, interval, _ = self._clock_settings
         try:
+            with contextlib.suppress(Exception):  # left streaming by a process that died
+                device.streamStop()
             device.streamConfig(
                 NumChannels=n,
-                ResolutionIndex=1,
+                ResolutionIndex=self.resolution_index,
                 SettlingFactor=0,
                 SamplesPerPacket=scans_per_packet * n,  # whole scans: a lost packet
                 ChannelNumbers=list(self.channels),  # leaves the channels aligned
                 ChannelOptions=[0x80 | (self._command.gain_index << 4)] * n,  # differential
-                ScanFrequency=self.scan_rate,
+                InternalStreamClockFrequency=internal,
+                DivideClockBy256=divide,
+                ScanInterval=interval,
             )
             device.streamStart()
         except Exception as error:
@@ -146,16 +189,29 @@ class LabJackU6Stream:
     def _read_stream(self, device) -> None:
         n = len(self.channels)
         per_packet = device.streamSamplesPerPacket // n
+        packet_period = per_packet / self.scan_rate
+        # No data for this long is a device gone: the Exodriver answers a USB error with 0
+        # bytes, never an error, so an unplugged U6 reads as an endless silence.
+        stall = max(1.0, 10.0 * packet_period)
         scan = -1  # index of the last scan received
-        expected_packet = None
+        expected_packet = 0  # the first packet after StreamStart
+        last_data = time.monotonic()
         try:
             for block in device.streamData():
                 if self._stop.is_set():
                     return
                 if block is None:
+                    if time.monotonic() - last_data > stall:
+                        self._error = (
+                            f"no scan from the LabJack U6 for {stall:.1f} s (unplugged, or the "
+                            "stream stopped)"
+                        )
+                        return
+                    time.sleep(min(0.005, packet_period / 2))  # not a spin on an empty read
                     continue
+                last_data = time.monotonic()
                 arrival = self._clock()
-                if expected_packet is not None and block["firstPacket"] != expected_packet:
+                if block["firstPacket"] != expected_packet:
                     lost = (block["firstPacket"] - expected_packet) % 256
                     self.lost_packets += lost
                     self.missed_scans += lost * per_packet
@@ -177,6 +233,9 @@ class LabJackU6Stream:
                     scan += 1
                     scans.append((self.scan_clock.stamp(scan), [float(c[i]) for c in columns]))
                 with self._lock:
+                    overflow = len(self._queue) + len(scans) - (self._queue.maxlen or 0)
+                    if self._queue.maxlen and overflow > 0:
+                        self.dropped_scans += overflow
                     self._queue.extend(scans)
         except Exception as error:  # the USB link, a short packet: the reader's end
             if not self._stop.is_set():

@@ -3,7 +3,7 @@ diagnostics. Parameters (private, SI units; see publisher_settings.py, checked a
 
   ~device           u6 | fake                                       (u6)
   ~mode             stream (the U6 scans on its clock) | command (polled)   (stream)
-  ~scan_rate        Hz, the U6's scan rate in stream mode, 1 to 4000 (200)
+  ~scan_rate        Hz, the U6's scan rate in stream mode, 25 up to its limit (150)
   ~calibration      calibration YAML; without it every sensor reads volts x 1 (a warning says so)
   ~rate             Hz, in (0, 1000]: the loop (a reading each in command mode)  (150)
   ~smoothing        weight of a new sample in a moving average, 1: none   (1.0)
@@ -82,6 +82,7 @@ class PublisherNode:
                 channels=channels,
                 gain_index=settings.gain_index,
                 scan_rate=settings.scan_rate,
+                resolution_index=settings.resolution_index,
                 serial=settings.serial,
                 clock=rospy.get_time,
             )
@@ -114,7 +115,7 @@ class PublisherNode:
         self.updater.add("tactile sensors", self.diagnose)
         # Within 10 % of the configured rate over the last 5 updates, as diagnostic_updater's
         # frequency status reports it.
-        expected = settings.scan_rate if self.streaming else settings.rate
+        expected = LabJackU6Stream(**arguments).scan_rate if self.streaming else settings.rate
         self.frequency_bounds = {"min": expected, "max": expected}
         self.frequency = FrequencyStatus(FrequencyStatusParam(self.frequency_bounds, 0.1, 5))
         self.updater.add(self.frequency)

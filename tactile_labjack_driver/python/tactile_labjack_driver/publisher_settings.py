@@ -15,7 +15,7 @@ MAX_RATE = 1000.0  # Hz: above this the loop would only spin (a U6 answers about
 class PublisherSettings:
     device: str = "u6"  # u6 | fake
     mode: str = "stream"  # the U6's acquisition: stream (its scan clock) | command (polled)
-    scan_rate: float = 200.0  # Hz, the U6's scan rate in stream mode
+    scan_rate: float = 150.0  # Hz, the U6's scan rate in stream mode (178 at most for 2 x1000)
     calibration: str = ""  # calibration YAML; empty: raw volts (a warning says so)
     rate: float = 150.0  # Hz, the publishing loop's rate
     smoothing: float = 1.0  # weight of a new sample in a moving average, 1: none
@@ -72,8 +72,9 @@ def read_settings(get: Callable[[str, object], object]) -> PublisherSettings:
         raise ValueError(f"~device: 'u6' or 'fake', got {s.device!r}")
     if s.mode not in ("stream", "command"):
         raise ValueError(f"~mode: 'stream' or 'command', got {s.mode!r}")
-    if not (math.isfinite(s.scan_rate) and 1.0 <= s.scan_rate <= 4000.0):
-        raise ValueError(f"~scan_rate: 1 to 4000 Hz, got {s.scan_rate!r}")
+    if not (math.isfinite(s.scan_rate) and 25.0 <= s.scan_rate <= 50000.0):
+        # The U6's own limit, by gain and channel count, is checked when the device is made.
+        raise ValueError(f"~scan_rate: 25 to 50000 Hz, got {s.scan_rate!r}")
     if not (math.isfinite(s.rate) and 0.0 < s.rate <= MAX_RATE):
         raise ValueError(
             f"~rate: in (0, {MAX_RATE:g}] Hz, got {s.rate!r} (0 no longer means as fast as "
