@@ -4,7 +4,6 @@ fake bench (simulated load cells and clock: the 30 s holds take no time)."""
 import os
 import shutil
 import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
@@ -425,28 +424,28 @@ def test_bias_with_a_dead_bridge_is_refused(tmp_path, capsys, monkeypatch):
 def test_a_previous_file_left_by_sudo_does_not_stop_the_next_save():
     from tactile_labjack_driver.calibration import default_calibration, save_calibration
 
+    from tactile_labjack_driver import calibration
+
     directory = Path(tempfile.mkdtemp(prefix="tgc_sudo_"))  # pytest's own is root's only
     directory.chmod(0o777)
     path = directory / "c.yaml"
     save_calibration(default_calibration(), path)  # as root: the file and, next, .previous
     save_calibration(default_calibration(), path)
     os.chown(path, 65534, 65534)  # the file the user owns; .previous stays root's
-
-    def as_nobody(code):
-        nobody = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
-        return subprocess.run(
-            [*nobody, sys.executable, "-c", code],
-            capture_output=True,
-            text=True,
-            env={**os.environ, "HOME": str(directory)},
-        )
-
-    if as_nobody("import tactile_labjack_driver.calibration").returncode != 0:
-        shutil.rmtree(directory)
-        pytest.skip("user nobody cannot run this checkout's Python (a private directory)")
-    run = as_nobody(
-        "from tactile_labjack_driver.calibration import *\n"
-        f"save_calibration(default_calibration(), {str(path)!r})\n"
+    # The module copied where user nobody can read it (a checkout may sit in a private
+    # directory), run by Debian's Python (PyYAML is Debian's too).
+    shutil.copy(calibration.__file__, directory / "calibration_copy.py")
+    code = (
+        "import calibration_copy as c\n"
+        f"c.save_calibration(c.default_calibration(), {str(path)!r})\n"
+    )
+    nobody = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
+    run = subprocess.run(
+        [*nobody, "/usr/bin/python3", "-c", code],
+        capture_output=True,
+        text=True,
+        cwd=directory,
+        env={"PATH": "/usr/bin:/bin", "HOME": str(directory), "PYTHONPATH": str(directory)},
     )
     try:
         assert run.returncode == 0, run.stderr  # before: PermissionError on .previous
