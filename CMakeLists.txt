@@ -91,7 +91,9 @@ add_library(tactile_grasp_core
   tactile_grasp_controller/src/core/grasp_controller.cpp
   tactile_grasp_controller/src/core/grasp_force_law.cpp
   tactile_grasp_controller/src/core/max_min_program.cpp
+  tactile_grasp_controller/src/core/finger_servo.cpp
   tactile_grasp_controller/src/core/gripper_plant.cpp
+  tactile_grasp_controller/src/core/load_cells.cpp
   tactile_grasp_controller/src/core/parameters.cpp
   tactile_grasp_controller/src/core/phase.cpp
   tactile_grasp_controller/src/core/sensor_kinematics.cpp

@@ -256,6 +256,24 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("noise_std", &LoadCellConfig::noise_std)
       .def_readwrite("bias_error", &LoadCellConfig::bias_error)
       .def_readwrite("quantum", &LoadCellConfig::quantum);
+  // The servo and the load cells are shared by both plants: the MuJoCo one drives them
+  // from Python.
+  py::class_<FingerServo>(m, "FingerServo")
+      .def(py::init<const FingerServoConfig&>(), py::arg("config"))
+      .def("effort", &FingerServo::effort, py::arg("h"), py::arg("command"), py::arg("q"),
+           py::arg("v"))
+      .def("limit_velocity", &FingerServo::limitVelocity, py::arg("v"))
+      .def_property_readonly("last_effort", &FingerServo::lastEffort)
+      .def_property_readonly("effort_limit", &FingerServo::effortLimit);
+  py::class_<LoadCells>(m, "LoadCells")
+      .def(py::init<const LoadCellConfig&, std::uint32_t>(), py::arg("config"), py::arg("seed"))
+      .def(
+          "update",
+          [](LoadCells& cells, double time, double slack, double left, double right) {
+            cells.update(time, slack, {left, right});
+          },
+          py::arg("time"), py::arg("slack"), py::arg("left"), py::arg("right"))
+      .def("sample", &LoadCells::sample, py::arg("sensor"));
   py::class_<ObjectConfig>(m, "ObjectConfig")
       .def(py::init<>())
       .def_readwrite("mass", &ObjectConfig::mass)

@@ -74,11 +74,12 @@ void validatePlantConfig(const PlantConfig& c, double q0_left, double q0_right) 
 }
 
 GripperPlant::GripperPlant(const PlantConfig& config, double q0_left, double q0_right)
-    : config_(config), rng_(config.seed) {
-  validatePlantConfig(config, q0_left, q0_right);
+    // Checked before any member is built from it.
+    : config_((validatePlantConfig(config, q0_left, q0_right), config)),
+      servos_{FingerServo(config.servo), FingerServo(config.servo)},
+      load_cells_(config.load_cell, config.seed) {
   fingers_[0].q = q0_left;
   fingers_[1].q = q0_right;
-  for (auto& f : fingers_) f.effort_limit = config.servo.max_effort;
   object_y_ = config.object.offset;
 }
 
@@ -91,7 +92,9 @@ void GripperPlant::step(double dt, double command_left, double command_right) {
   const int substeps = std::max(1, static_cast<int>(std::lround(dt / config_.physics_dt)));
   const double h = dt / substeps;
   for (int i = 0; i < substeps; ++i) {
-    sampleSensors();  // the state at time_, before it advances
+    // The load cells see the state at time_, before it advances; half a physics step of
+    // slack samples on the step nearest the schedule despite rounding.
+    load_cells_.update(time_, 0.5 * config_.physics_dt, contact_force_);
     physicsStep(h, command);
     time_ += h;
   }
@@ -135,19 +138,11 @@ void GripperPlant::physicsStep(double h, const std::array<double, 2>& command) {
   }
 
   // Fingers: mass driven by the servo and pushed open by the contact.
-  const double damping = 2.0 * s.damping_ratio * std::sqrt(s.stiffness * s.finger_mass);
   for (int f = 0; f < 2; ++f) {
     auto& finger = fingers_[f];
-    const double wanted = s.stiffness * (command[f] - finger.q) - damping * finger.v;
-    // Current protection: a sustained overload lowers the limit to the continuous effort; it
-    // recovers as the overload time cools down.
-    finger.overload =
-        std::max(0.0, finger.overload + (std::abs(wanted) > s.continuous_effort ? h : -h));
-    const double target = finger.overload > s.overload_time ? s.continuous_effort : s.max_effort;
-    finger.effort_limit += (target - finger.effort_limit) * (h / s.protection_time_constant);
-    finger.effort = std::clamp(wanted, -finger.effort_limit, finger.effort_limit);
-    finger.v += h * (finger.effort + contact_force_[f]) / s.finger_mass;
-    finger.v = std::clamp(finger.v, -s.max_velocity, s.max_velocity);
+    const double effort = servos_[f].effort(h, command[f], finger.q, finger.v);
+    finger.v += h * (effort + contact_force_[f]) / s.finger_mass;
+    finger.v = servos_[f].limitVelocity(finger.v);
     finger.q += h * finger.v;
     if (finger.q < s.lower_limit || finger.q > s.upper_limit) {
       finger.q = std::clamp(finger.q, s.lower_limit, s.upper_limit);
@@ -167,32 +162,6 @@ void GripperPlant::physicsStep(double h, const std::array<double, 2>& command) {
   // Friction stops the object rather than reversing it.
   object_v_ = (v * direction < 0.0) ? 0.0 : v;
   object_y_ += h * object_v_;
-}
-
-void GripperPlant::sampleSensors() {
-  const auto& l = config_.load_cell;
-  // Half a physics step of slack: sample on the step nearest the schedule despite rounding.
-  if (time_ + 0.5 * config_.physics_dt >= next_sample_) {
-    next_sample_ += 1.0 / l.rate;
-    for (int f = 0; f < 2; ++f) {
-      double value = contact_force_[f] + l.bias_error[f] + l.noise_std[f] * normal_(rng_);
-      if (l.quantum > 0) value = std::round(value / l.quantum) * l.quantum;
-      if (pending_count_[f] < static_cast<int>(pending_[f].size())) {
-        pending_[f][pending_count_[f]++] = {time_ + l.latency, {value, time_}};
-      }
-    }
-  }
-  for (int f = 0; f < 2; ++f) {
-    int kept = 0;
-    for (int i = 0; i < pending_count_[f]; ++i) {
-      if (pending_[f][i].available_at <= time_ + 1e-12) {
-        published_[f] = pending_[f][i].sample;
-      } else {
-        pending_[f][kept++] = pending_[f][i];
-      }
-    }
-    pending_count_[f] = kept;
-  }
 }
 
 }  // namespace tactile_grasp_controller::core

@@ -19,31 +19,10 @@
 #include <string>
 
 #include "tactile_grasp_controller/core/contact_detector.h"
+#include "tactile_grasp_controller/core/finger_servo.h"
+#include "tactile_grasp_controller/core/load_cells.h"
 
 namespace tactile_grasp_controller::core {
-
-struct FingerServoConfig {
-  double stiffness = 1000.0;              // N/m, position gain of the servo
-  double damping_ratio = 1.0;             // 1, of the servo around the finger's mass
-  double finger_mass = 0.05;              // kg, effective moving mass
-  double max_velocity = 0.05;             // m/s
-  double max_effort = 15.0;               // N, peak effort
-  double continuous_effort = 6.0;         // N, what the current protection falls back to
-  double overload_time = 2.0;             // s above continuous_effort before protection acts
-  double protection_time_constant = 0.5;  // s, decay of the effort limit once it acts
-  double lower_limit = 0.0;               // m
-  double upper_limit = 0.045;             // m
-};
-
-struct LoadCellConfig {
-  double rate = 100.0;    // Hz
-  double latency = 0.01;  // s, acquisition to availability
-  // N, Gaussian noise after bias compensation: Table I's sigma (0.00459 and 0.00367 raw) with
-  // raw-to-newton scale 0.21 / 0.03322 (f_theta at the largest unloaded raw reading).
-  std::array<double, 2> noise_std{0.029, 0.023};
-  std::array<double, 2> bias_error{0.0, 0.0};  // N, residual bias after calibration
-  double quantum = 0.001;                      // N, resolution of the published value (0: none)
-};
 
 struct ObjectConfig {
   double mass = 0.049;            // kg
@@ -89,10 +68,10 @@ class GripperPlant {
   double time() const { return time_; }
   double position(int finger) const { return fingers_[finger].q; }
   double velocity(int finger) const { return fingers_[finger].v; }
-  double effort(int finger) const { return fingers_[finger].effort; }             // N, servo
-  double effortLimit(int finger) const { return fingers_[finger].effort_limit; }  // N
+  double effort(int finger) const { return servos_[finger].lastEffort(); }        // N, servo
+  double effortLimit(int finger) const { return servos_[finger].effortLimit(); }  // N
   double contactForce(int finger) const { return contact_force_[finger]; }        // N, true
-  const TactileSample& sample(int finger) const { return published_[finger]; }
+  const TactileSample& sample(int finger) const { return load_cells_.sample(finger); }
 
   double objectPosition() const { return object_y_; }  // m, centre along y
   double objectDisplacement() const { return object_y_ - config_.object.offset; }
@@ -103,32 +82,20 @@ class GripperPlant {
  private:
   struct Finger {
     double q = 0.0, v = 0.0;
-    double effort = 0.0;
-    double effort_limit = 0.0;
-    double overload = 0.0;  // s of accumulated overload
-  };
-  struct Pending {
-    double available_at = 0.0;
-    TactileSample sample;
   };
 
   void physicsStep(double h, const std::array<double, 2>& command);
-  void sampleSensors();
 
   PlantConfig config_;
   std::array<Finger, 2> fingers_;
+  std::array<FingerServo, 2> servos_;
+  LoadCells load_cells_;
   std::array<double, 2> contact_force_{0.0, 0.0};
   std::array<double, 2> penetration_{0.0, 0.0};
   double object_y_ = 0.0, object_v_ = 0.0;
   double plastic_ = 0.0;
   double external_force_ = 0.0;
   double time_ = 0.0;
-  double next_sample_ = 0.0;
-  std::array<TactileSample, 2> published_{};
-  std::array<std::array<Pending, 64>, 2> pending_{};
-  std::array<int, 2> pending_count_{0, 0};
-  std::mt19937 rng_;
-  std::normal_distribution<double> normal_{0.0, 1.0};
 };
 
 }  // namespace tactile_grasp_controller::core
