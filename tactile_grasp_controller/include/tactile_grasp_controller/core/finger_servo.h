@@ -35,16 +35,16 @@ class FingerServo {
     return std::clamp(v, -config_.max_velocity, config_.max_velocity);
   }
 
-  double lastEffort() const { return effort_; }        // N
+  double lastEffort() const { return effort_; }         // N
   double effortLimit() const { return effort_limit_; }  // N, where the protection has it
   const FingerServoConfig& config() const { return config_; }
 
  private:
   FingerServoConfig config_;
-  double damping_;               // N s/m, from the damping ratio around the finger's mass
-  double effort_ = 0.0;          // N
-  double effort_limit_;          // N
-  double overload_ = 0.0;        // s of accumulated overload
+  double damping_;         // N s/m, from the damping ratio around the finger's mass
+  double effort_ = 0.0;    // N
+  double effort_limit_;    // N
+  double overload_ = 0.0;  // s of accumulated overload
 };
 
 }  // namespace tactile_grasp_controller::core

@@ -38,7 +38,7 @@ FINGER_LENGTH = 0.08  # m, from the gripper frame down to the pads' centre (the 
 class SceneSpec:
     """What the scene holds. SI units."""
 
-    shape: str = "cylinder"  # cylinder | box | sphere
+    shape: str = "cylinder"  # cylinder | box | sphere | none (the gripper alone)
     mass: float = 0.049  # kg
     size: tuple[float, ...] = (
         0.0255,
@@ -47,7 +47,7 @@ class SceneSpec:
     pad_stiffness: float = 1000.0  # N/m, per contact: the paper's k
     pad_damping: float = 2.0  # N s/m
     pad_mass: float = 0.005  # kg
-    finger_mass: float = 0.05  # kg, the servo's moving mass
+    finger_mass: float = 0.05  # kg, the moving mass (the finger with its pad): the servo's
     table_friction: float = 0.5  # 1, object on table (MuJoCo uses one coefficient: sliding)
     pad_friction: float = 1.0  # 1, object on the pads
     offset_along: float = 0.0  # m, object centre along y (+ towards the left finger)
@@ -57,14 +57,16 @@ class SceneSpec:
     timestep: float = 2e-4  # s
 
     def validate(self) -> None:
-        if self.shape not in ("cylinder", "box", "sphere"):
-            raise ValueError(f"shape: cylinder, box or sphere, got {self.shape!r}")
-        expected = {"cylinder": 2, "box": 3, "sphere": 1}[self.shape]
-        if len(self.size) != expected or not all(s > 0 for s in self.size):
+        if self.shape not in ("cylinder", "box", "sphere", "none"):
+            raise ValueError(f"shape: cylinder, box, sphere or none, got {self.shape!r}")
+        expected = {"cylinder": 2, "box": 3, "sphere": 1}.get(self.shape)
+        if expected and (len(self.size) != expected or not all(s > 0 for s in self.size)):
             raise ValueError(f"size: {expected} positive numbers for a {self.shape}")
         for name in ("mass", "pad_stiffness", "pad_mass", "finger_mass", "timestep"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name}: > 0, got {getattr(self, name)!r}")
+        if not self.finger_mass > self.pad_mass:
+            raise ValueError("finger_mass: the finger with its pad, more than pad_mass")
         for name in ("pad_damping", "table_friction", "pad_friction"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"{name}: >= 0, got {getattr(self, name)!r}")
@@ -72,6 +74,8 @@ class SceneSpec:
 
 def object_geom(spec: SceneSpec) -> tuple[str, float]:
     """The object's geom attributes and the height of its centre above the table."""
+    if spec.shape == "none":
+        return "", 0.0
     if spec.shape == "cylinder":
         radius, half_height = spec.size[0], spec.size[1] / 2
         return f'type="cylinder" size="{radius} {half_height}"', half_height
@@ -96,7 +100,8 @@ def scene_xml(spec: SceneSpec) -> str:
         <joint name="gripper_{name}_finger_joint" type="slide" axis="0 {sign} 0"
                range="0 {FINGER_TRAVEL}" limited="true" damping="0" armature="0"/>
         <geom name="{name}_finger_mass" type="box" size="0.005 0.005 0.005"
-              pos="0 {pad_centre + sign * 0.01} 0" mass="{spec.finger_mass}" contype="0"
+              pos="0 {pad_centre + sign * 0.01} 0" mass="{spec.finger_mass - spec.pad_mass}"
+              contype="0"
               conaffinity="0"/>
         <body name="{name}_pad" pos="0 {pad_centre} {-FINGER_LENGTH}">
           <joint name="{name}_load_cell" type="slide" axis="0 {sign} 0"
@@ -109,6 +114,17 @@ def scene_xml(spec: SceneSpec) -> str:
         </body>
       </body>""")
     quat = (math.cos(spec.yaw / 2), 0.0, 0.0, math.sin(spec.yaw / 2))
+    body = (
+        f"""
+    <body name="object" pos="{spec.offset_across} {spec.offset_along} {centre}"
+          quat="{quat[0]} {quat[1]} {quat[2]} {quat[3]}">
+      <freejoint name="object"/>
+      <geom name="object" {geom} mass="{spec.mass}" friction="{spec.table_friction} 0.005 0.0001"
+            {stiff} condim="4"/>
+    </body>"""
+        if spec.shape != "none"
+        else ""
+    )
     return f"""<mujoco model="tiago_gripper_scene">
   <option timestep="{spec.timestep}" gravity="0 0 -9.81" cone="elliptic" impratio="10"/>
   <default><geom condim="3"/></default>
@@ -118,13 +134,7 @@ def scene_xml(spec: SceneSpec) -> str:
     <body name="gripper" mocap="true" pos="0 0 {spec.gripper_height + FINGER_LENGTH}">
       <geom name="palm" type="box" size="0.02 0.04 0.01" pos="0 0 0.01" contype="0"
             conaffinity="0" mass="0.1"/>{"".join(pads)}
-    </body>
-    <body name="object" pos="{spec.offset_across} {spec.offset_along} {centre}"
-          quat="{quat[0]} {quat[1]} {quat[2]} {quat[3]}">
-      <freejoint name="object"/>
-      <geom name="object" {geom} mass="{spec.mass}" friction="{spec.table_friction} 0.005 0.0001"
-            {stiff} condim="4"/>
-    </body>
+    </body>{body}
   </worldbody>
   <actuator>
     <motor name="left_servo" joint="gripper_left_finger_joint" gear="1" ctrllimited="false"/>

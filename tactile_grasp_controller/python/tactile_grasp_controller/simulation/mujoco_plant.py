@@ -1,0 +1,104 @@
+"""The second plant: the MuJoCo scene (mujoco_model.py) driven by the same finger servos and
+read by the same load cells as the 1-D plant (the core's `FingerServo` and `LoadCells`, one
+implementation for both). Its interface is `_core.GripperPlant`'s where the experiments use
+it: `step(dt, command_left, command_right)`, the fingers' state, the true contact forces and
+the published samples.
+
+Each physics step: the load cells see the pads' forces at the current time, each servo gives
+its effort for its command, MuJoCo advances, and the finger moves on with its velocity
+within the servo's limit, as the 1-D plant integrates it.
+"""
+
+from __future__ import annotations
+
+import mujoco
+
+from tactile_grasp_controller import _core
+
+from .mujoco_model import SceneSpec, build_model
+
+FINGERS = ("left", "right")
+
+
+class MujocoGripperPlant:
+    def __init__(
+        self,
+        scene: SceneSpec,
+        q0_left: float,
+        q0_right: float,
+        servo: _core.FingerServoConfig | None = None,
+        load_cell: _core.LoadCellConfig | None = None,
+        seed: int = 1,
+    ):
+        servo = servo or _core.FingerServoConfig()
+        if abs(servo.finger_mass - scene.finger_mass) > 1e-12:
+            raise ValueError(
+                f"servo.finger_mass {servo.finger_mass} kg is not the scene's moving finger mass "
+                f"{scene.finger_mass} kg: the servo's damping is set for the mass it moves"
+            )
+        for q in (q0_left, q0_right):
+            if not servo.lower_limit <= q <= servo.upper_limit:
+                raise ValueError(f"initial finger position {q} m: outside the joint limits")
+        self.scene = scene
+        self.model = build_model(scene)
+        self.data = mujoco.MjData(self.model)
+        self._joints = [self.model.joint(f"gripper_{f}_finger_joint") for f in FINGERS]
+        self._cells = [self.model.joint(f"{f}_load_cell") for f in FINGERS]
+        for joint, q in zip(self._joints, (q0_left, q0_right), strict=True):
+            self.data.qpos[joint.qposadr[0]] = q
+        mujoco.mj_forward(self.model, self.data)
+        self.servos = [_core.FingerServo(servo), _core.FingerServo(servo)]
+        self.load_cells = _core.LoadCells(load_cell or _core.LoadCellConfig(), seed)
+        self.time = 0.0
+
+    def step(self, dt: float, command_left: float, command_right: float) -> None:
+        """Advances by dt (s) holding the commands (m, joint positions)."""
+        h = self.model.opt.timestep
+        commands = (command_left, command_right)
+        for _ in range(max(1, round(dt / h))):
+            left, right = self.contact_force(0), self.contact_force(1)
+            self.load_cells.update(self.time, 0.5 * h, left, right)
+            for f, joint in enumerate(self._joints):
+                q, v = self.position(f), self.velocity(f)
+                self.data.ctrl[f] = self.servos[f].effort(h, commands[f], q, v)
+            before = [self.position(f) for f in range(2)]
+            mujoco.mj_step(self.model, self.data)
+            # The velocity limit, as the 1-D plant integrates it: the finger moves on with the
+            # limited velocity (MuJoCo has already moved it with the unlimited one), and stops
+            # at a joint limit.
+            for f, joint in enumerate(self._joints):
+                a, p = joint.dofadr[0], joint.qposadr[0]
+                v = self.servos[f].limit_velocity(self.data.qvel[a])
+                q = before[f] + h * v
+                lower, upper = self.model.jnt_range[joint.id]
+                if not lower <= q <= upper:
+                    q, v = min(max(q, lower), upper), 0.0
+                self.data.qpos[p], self.data.qvel[a] = q, v
+            self.time += h
+
+    def position(self, finger: int) -> float:
+        return float(self.data.qpos[self._joints[finger].qposadr[0]])
+
+    def velocity(self, finger: int) -> float:
+        return float(self.data.qvel[self._joints[finger].dofadr[0]])
+
+    def effort(self, finger: int) -> float:
+        return self.servos[finger].last_effort
+
+    def effort_limit(self, finger: int) -> float:
+        return self.servos[finger].effort_limit
+
+    def contact_force(self, finger: int) -> float:
+        """N, the true normal force the pad passes to its load cell: k x deflection."""
+        deflection = float(self.data.qpos[self._cells[finger].qposadr[0]])
+        return max(0.0, self.scene.pad_stiffness * deflection)
+
+    def sample(self, finger: int):
+        return self.load_cells.sample(finger)
+
+    @property
+    def object_position(self):
+        """m, the object's centre (x, y, z); None without an object."""
+        if self.scene.shape == "none":
+            return None
+        return self.data.xpos[self.model.body("object").id].copy()
