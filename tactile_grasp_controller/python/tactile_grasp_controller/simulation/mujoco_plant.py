@@ -58,7 +58,7 @@ class MujocoGripperPlant:
         for _ in range(max(1, round(dt / h))):
             left, right = self.contact_force(0), self.contact_force(1)
             self.load_cells.update(self.time, 0.5 * h, left, right)
-            for f, joint in enumerate(self._joints):
+            for f in range(2):
                 q, v = self.position(f), self.velocity(f)
                 self.data.ctrl[f] = self.servos[f].effort(h, commands[f], q, v)
             before = [self.position(f) for f in range(2)]
