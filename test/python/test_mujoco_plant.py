@@ -90,3 +90,33 @@ def test_a_servo_for_another_mass_is_refused():
         MujocoGripperPlant(ALONE, 0.04, 0.04, servo=servo)
     with pytest.raises(ValueError, match="joint limits"):
         MujocoGripperPlant(ALONE, 0.05, 0.04)
+
+
+# ---- Grasps through the controller core ---------------------------------------------------
+
+
+def test_the_controller_core_grasps_the_tape_roll_on_the_mujoco_plant():
+    from tactile_grasp_controller.simulation.grasp import GraspSetup, run_grasp
+    from tactile_grasp_controller.simulation.objects import TAPE_ROLL
+
+    tactile = run_grasp(GraspSetup(TAPE_ROLL, offset=0.012, plant_kind="mujoco"))
+    assert tactile.closure.any() and tactile.outcome[-1] == 1  # FINISH: settled on 2 N
+    assert tactile.force[-1] == pytest.approx([2.0, 2.0], abs=0.15)
+    assert abs(tactile.displacement) < 0.003  # it stopped where the object was
+    baseline = run_grasp(
+        GraspSetup(TAPE_ROLL, controller="baseline", offset=0.012, plant_kind="mujoco")
+    )
+    # The trajectory alone pushes the object to the centre and squeezes until the current
+    # protection caps the effort.
+    assert baseline.displacement == pytest.approx(-0.012, abs=0.002)
+    assert baseline.force.max() > 5.0
+
+
+def test_simulate_grasp_takes_the_mujoco_plant(tmp_path):
+    from tactile_grasp_controller import cli
+
+    code = cli.main(
+        ["simulate", "grasp", "--plant", "mujoco", "--offset", "0.012", "--out", str(tmp_path)]
+    )
+    assert code == 0
+    assert (tmp_path / "bags" / "grasp_tape_roll_tactile_mujoco_seed1.bag").exists()

@@ -48,9 +48,11 @@ def _simulate_grasp(args) -> Path:
         stiffness=args.stiffness,
         duration=args.duration,
         seed=args.seed,
+        plant_kind=args.plant,
     )
     run = run_grasp(setup)
-    name = f"grasp_{args.object}_{args.controller}_seed{args.seed}"
+    plant = "" if args.plant == "line" else f"_{args.plant}"  # the 1-D plant's names as before
+    name = f"grasp_{args.object}_{args.controller}{plant}_seed{args.seed}"
     bag = write_bag(run, args.out / "bags" / f"{name}.bag")
     analysed = report.analyse_bag(bag, args.goal if args.controller == "baseline" else None)
     figure = figures.figure_grasp(
@@ -117,6 +119,12 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--stiffness", type=float, default=None, help="N/m; default: the object's")
     g.add_argument("--duration", type=float, default=experiments.GRASP_DURATION, help="s")
     g.add_argument("--seed", type=int, default=1)
+    g.add_argument(
+        "--plant",
+        choices=("line", "mujoco"),
+        default="line",
+        help="the core's 1-D plant, or the MuJoCo scene (3-D object, same servo and load cells)",
+    )
     g.add_argument("--out", type=Path, default=Path("out") / "grasp")
 
     a = commands.add_parser("analyze", help="bags (robot or simulation) into metrics and figures")

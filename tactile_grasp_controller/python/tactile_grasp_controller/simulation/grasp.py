@@ -12,6 +12,7 @@ from tactile_grasp_controller.simulation.objects import ObjectSpec
 
 CONTROL_DT = 0.001  # s, the 1 kHz loop of ros_control
 CONTROLLERS = ("tactile", "baseline")
+PLANTS = ("line", "mujoco")  # the 1-D plant of the core, the MuJoCo scene
 
 
 @dataclass
@@ -33,8 +34,11 @@ class GraspSetup:
     goal_schedule: list[tuple[float, float]] = field(default_factory=list)  # (time, goal)
     disturbances: list[tuple[float, float, float]] = field(default_factory=list)  # (t0, t1, N)
     plant: _core.PlantConfig | None = None  # None: defaults with the object and seed
+    plant_kind: str = "line"  # "line" or "mujoco"
 
     def validate(self) -> None:
+        if self.plant_kind not in PLANTS:
+            raise ValueError(f"plant '{self.plant_kind}' is not one of {PLANTS}")
         if self.controller not in CONTROLLERS:
             raise ValueError(f"controller '{self.controller}' is not one of {CONTROLLERS}")
         if self.mode not in ("finish", "hold"):
@@ -119,6 +123,33 @@ def make_plant_config(setup: GraspSetup) -> _core.PlantConfig:
     return config
 
 
+def make_plant(setup: GraspSetup):
+    """The plant the setup asks for, with both fingers at q_open."""
+    config = make_plant_config(setup)
+    if setup.plant_kind == "line":
+        return _core.GripperPlant(config, setup.q_open, setup.q_open)
+    from .mujoco_model import SceneSpec
+    from .mujoco_plant import MujocoGripperPlant
+
+    o = setup.object
+    scene = (
+        SceneSpec(shape="none")
+        if o is None
+        else SceneSpec(
+            shape="cylinder",
+            mass=o.mass,
+            size=(o.diameter / 2, o.height),
+            pad_stiffness=o.stiffness,
+            pad_damping=o.damping,
+            table_friction=o.static_friction,
+            offset_along=setup.offset,
+        )
+    )
+    return MujocoGripperPlant(
+        scene, setup.q_open, setup.q_open, config.servo, config.load_cell, config.seed
+    )
+
+
 def _value_at(schedule: list[tuple[float, float]], t: float, default: float) -> float:
     value = default
     for start, v in schedule:
@@ -130,7 +161,7 @@ def _value_at(schedule: list[tuple[float, float]], t: float, default: float) -> 
 def run_grasp(setup: GraspSetup) -> GraspRun:
     """Runs the grasp; deterministic for a given setup (seeded noise, synthetic time)."""
     setup.validate()
-    plant = _core.GripperPlant(make_plant_config(setup), setup.q_open, setup.q_open)
+    plant = make_plant(setup)
     tactile = setup.controller == "tactile"
     controller = None
     if tactile:

@@ -15,7 +15,7 @@ import mujoco
 
 from tactile_grasp_controller import _core
 
-from .mujoco_model import SceneSpec, build_model
+from .mujoco_model import FINGER_OFFSET, SceneSpec, build_model
 
 FINGERS = ("left", "right")
 
@@ -50,6 +50,7 @@ class MujocoGripperPlant:
         self.servos = [_core.FingerServo(servo), _core.FingerServo(servo)]
         self.load_cells = _core.LoadCells(load_cell or _core.LoadCellConfig(), seed)
         self.time = 0.0
+        self.external_force = 0.0  # N, on the object along +y (the closing axis)
 
     def step(self, dt: float, command_left: float, command_right: float) -> None:
         """Advances by dt (s) holding the commands (m, joint positions)."""
@@ -62,6 +63,12 @@ class MujocoGripperPlant:
                 q, v = self.position(f), self.velocity(f)
                 self.data.ctrl[f] = self.servos[f].effort(h, commands[f], q, v)
             before = [self.position(f) for f in range(2)]
+            if self.scene.shape != "none":
+                self.data.xfrc_applied[self.model.body("object").id, :3] = (
+                    0.0,
+                    self.external_force,
+                    0.0,
+                )
             mujoco.mj_step(self.model, self.data)
             # The velocity limit, as the 1-D plant integrates it: the finger moves on with the
             # limited velocity (MuJoCo has already moved it with the unlimited one), and stops
@@ -96,9 +103,33 @@ class MujocoGripperPlant:
     def sample(self, finger: int):
         return self.load_cells.sample(finger)
 
+    def set_external_force(self, force: float) -> None:
+        """N along +y on the object's centre (a person pushing it), held until changed."""
+        self.external_force = force
+
     @property
-    def object_position(self):
-        """m, the object's centre (x, y, z); None without an object."""
+    def object_pose(self):
+        """The object's centre (x, y, z, m) and orientation (w, x, y, z); None without one."""
         if self.scene.shape == "none":
             return None
-        return self.data.xpos[self.model.body("object").id].copy()
+        body = self.model.body("object").id
+        return self.data.xpos[body].copy(), self.data.xquat[body].copy()
+
+    @property
+    def object_position(self) -> float:
+        """m, the object's centre along the closing axis (y), as the 1-D plant reports it."""
+        pose = self.object_pose
+        return float(pose[0][1]) if pose is not None else 0.0
+
+    @property
+    def gap(self) -> float:
+        """m, between the pads' relaxed surfaces."""
+        return self.position(0) + self.position(1) + 2 * FINGER_OFFSET
+
+    @property
+    def rest_diameter(self) -> float:
+        """m, the object's width across the fingers (a rigid body: it does not deform)."""
+        size = self.scene.size
+        return {"cylinder": 2 * size[0], "box": 2 * size[1], "sphere": 2 * size[0]}.get(
+            self.scene.shape, 0.0
+        )

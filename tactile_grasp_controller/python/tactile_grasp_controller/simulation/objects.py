@@ -20,6 +20,7 @@ class ObjectSpec:
     hardening: float = 0.2  # 1, tangent stiffness after yield / stiffness
     static_friction: float = 0.5
     kinetic_friction: float = 0.4
+    height: float = 0.05  # m, standing (the MuJoCo plant's; the 1-D plant has no height)
 
     def config(self, offset: float = 0.0) -> _core.ObjectConfig:
         c = _core.ObjectConfig()
@@ -36,9 +37,11 @@ class ObjectSpec:
 
 
 # Masses and stiffnesses are the paper's; diameters of the styrofoam cylinder and the bottle,
-# the damping, friction and elastic limits are this simulation's assumptions.
+# the heights, the damping, friction and elastic limits are this simulation's assumptions.
 STYROFOAM = ObjectSpec("styrofoam", 0.002, 0.050, 800.0, 0.3, 0.004)
 TAPE_ROLL = ObjectSpec("tape_roll", 0.049, 0.051, 1000.0, 2.0, 0.004, hardening=0.2)
-GLASS_BOTTLE = ObjectSpec("glass_bottle", 0.265, 0.058, 2500.0, 5.0, 0.020, hardening=0.9)
+GLASS_BOTTLE = ObjectSpec(
+    "glass_bottle", 0.265, 0.058, 2500.0, 5.0, 0.020, hardening=0.9, height=0.15
+)
 
 OBJECTS = {o.name: o for o in (STYROFOAM, TAPE_ROLL, GLASS_BOTTLE)}
