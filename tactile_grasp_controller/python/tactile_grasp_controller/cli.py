@@ -54,7 +54,8 @@ def _simulate_grasp(args) -> Path:
     plant = "" if args.plant == "line" else f"_{args.plant}"  # the 1-D plant's names as before
     name = f"grasp_{args.object}_{args.controller}{plant}_seed{args.seed}"
     bag = write_bag(run, args.out / "bags" / f"{name}.bag")
-    analysed = report.analyse_bag(bag, args.goal if args.controller == "baseline" else None)
+    # Only the core's runs record a grasp state; the others are judged against the goal.
+    analysed = report.analyse_bag(bag, args.goal if args.controller != "tactile" else None)
     figure = figures.figure_grasp(
         analysed.grasp,
         analysed.events,
@@ -110,7 +111,12 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--no-bags", action="store_true", help="do not write a bag per run")
     g = what.add_parser("grasp", help="one grasp, its bag and its figure")
     g.add_argument("--object", choices=sorted(OBJECTS), default="tape_roll")
-    g.add_argument("--controller", choices=("tactile", "baseline"), default="tactile")
+    g.add_argument(
+        "--controller",
+        choices=("tactile", "baseline", "authors"),
+        default="tactile",
+        help="this package's core, the trajectory alone, or the paper's own logic",
+    )
     g.add_argument("--offset", type=float, default=0.0, help="m, towards the left finger")
     g.add_argument("--goal", type=float, default=experiments.GOAL_FORCE, help="N per finger")
     g.add_argument("--mode", choices=("finish", "hold"), default="finish")

@@ -8,10 +8,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from tactile_grasp_controller import _core, resources
+from tactile_grasp_controller.simulation.authors_controller import (
+    AuthorsController,
+    AuthorsParameters,
+)
 from tactile_grasp_controller.simulation.objects import ObjectSpec
 
 CONTROL_DT = 0.001  # s, the 1 kHz loop of ros_control
-CONTROLLERS = ("tactile", "baseline")
+CONTROLLERS = ("tactile", "baseline", "authors")
 PLANTS = ("line", "mujoco")  # the 1-D plant of the core, the MuJoCo scene
 
 
@@ -20,7 +24,9 @@ class GraspSetup:
     """What to grasp and how. Forces in N, lengths in m, times in s."""
 
     object: ObjectSpec | None
-    controller: str = "tactile"  # "tactile" or "baseline" (the trajectory alone, as plain JTC)
+    # "tactile" (this package's core), "baseline" (the trajectory alone, as plain JTC) or
+    # "authors" (the paper's own logic, authors_controller.py)
+    controller: str = "tactile"
     offset: float = 0.0  # object centre, + towards the left finger
     goal_force: float = 2.0
     mode: str = "finish"  # "finish" or "hold"
@@ -168,6 +174,14 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
         urdf = resources.gripper_urdf().read_text()
         controller = _core.GraspController(make_parameters(setup), urdf)
         controller.start(0.0, [plant.position(0), plant.position(1)])
+    authors = None
+    if setup.controller == "authors":
+        tuning = make_parameters(setup).tuning  # the same k, Kp, Ki as the core's run
+        authors = AuthorsController(
+            AuthorsParameters(
+                kp=tuning.kp, ki=tuning.ki, stiffness=tuning.stiffness, goal_force=setup.goal_force
+            )
+        )
 
     n = round(setup.duration / CONTROL_DT)
     rec = {
@@ -224,6 +238,15 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
             margin[i] = status.closure.margin
             outcome[i] = int(status.outcome)
             events[i] = status.events
+        elif authors is not None:
+            cmd = authors.update(CONTROL_DT, q, [traj, traj], [x.force for x in samples])
+            for f in range(2):
+                rec["goal"][i, f] = setup.goal_force
+                rec["delta"][i, f] = authors.delta[f]
+                phases[i, f] = joint_phases[i, f] = authors.phase(f)
+                contact[i, f] = authors.contact[f]
+            closure[i] = authors.force_control  # both in contact: its only condition
+            outcome[i] = int(authors.succeeded)
         else:
             cmd = [traj, traj]
             rec["goal"][i, :] = np.nan
