@@ -120,3 +120,40 @@ def test_simulate_grasp_takes_the_mujoco_plant(tmp_path):
     )
     assert code == 0
     assert (tmp_path / "bags" / "grasp_tape_roll_tactile_mujoco_seed1.bag").exists()
+
+
+# ---- Grasp and lift -----------------------------------------------------------------------
+
+
+def test_the_lift_follows_a_trapezoidal_profile_to_its_height():
+    from tactile_grasp_controller.simulation.grasp import GraspSetup, lift_at
+    from tactile_grasp_controller.simulation.objects import TAPE_ROLL
+
+    s = GraspSetup(TAPE_ROLL, plant_kind="mujoco", lift_start=5.0)  # 0.1 m at 0.1 m/s, 1 m/s^2
+    assert lift_at(5.0, s) == 0.0
+    assert lift_at(5.1, s) == pytest.approx(0.005)  # half of a t^2 over the 0.1 s ramp
+    assert lift_at(5.5, s) == pytest.approx(0.045)  # then 0.1 m/s
+    assert lift_at(6.1, s) == pytest.approx(0.1) and lift_at(9.0, s) == pytest.approx(0.1)
+    with pytest.raises(ValueError, match="MuJoCo"):
+        GraspSetup(TAPE_ROLL, lift_start=5.0).validate()  # the 1-D plant cannot lift
+
+
+@pytest.mark.parametrize(
+    "name, goal, held",
+    [
+        ("tape_roll", 2.0, True),  # 49 g: 4 N of friction holds it
+        ("glass_bottle", 0.5, False),  # 265 g on 2 x 0.5 N x mu 1: it stays on the table
+    ],
+)
+def test_a_grasp_holds_what_its_friction_can_carry(name, goal, held):
+    from tactile_grasp_controller.simulation.grasp import GraspSetup, run_grasp
+    from tactile_grasp_controller.simulation.objects import OBJECTS
+
+    setup = GraspSetup(
+        OBJECTS[name], goal_force=goal, plant_kind="mujoco", lift_start=5.0, duration=9.0
+    )
+    run = run_grasp(setup)
+    assert run.lift[-1] == pytest.approx(0.1)
+    assert run.held is held
+    if not held:
+        assert run.slip == pytest.approx(0.1, abs=0.01)  # the gripper rose without it

@@ -41,6 +41,12 @@ class GraspSetup:
     disturbances: list[tuple[float, float, float]] = field(default_factory=list)  # (t0, t1, N)
     plant: _core.PlantConfig | None = None  # None: defaults with the object and seed
     plant_kind: str = "line"  # "line" or "mujoco"
+    # Grasp and lift (MuJoCo plant): from lift_start the gripper rises lift_height at
+    # lift_speed, then holds; None: no lift.
+    lift_start: float | None = None
+    lift_height: float = 0.10
+    lift_speed: float = 0.10
+    lift_acceleration: float = 1.0  # m/s^2, at the start and the end of the rise
 
     def validate(self) -> None:
         if self.plant_kind not in PLANTS:
@@ -52,6 +58,19 @@ class GraspSetup:
         for name in ("duration", "close_time"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0 s")
+        if self.lift_start is not None:
+            if self.plant_kind != "mujoco":
+                raise ValueError("a lift needs the MuJoCo plant (the 1-D plant has no height)")
+            if not (
+                self.lift_height > 0
+                and self.lift_speed > 0
+                and self.lift_acceleration > 0
+                and self.lift_start >= 0
+            ):
+                raise ValueError(
+                    "lift: lift_start >= 0 s, lift_height > 0 m, lift_speed > 0 m/s, "
+                    "lift_acceleration > 0 m/s^2"
+                )
 
 
 @dataclass
@@ -81,11 +100,42 @@ class GraspRun:
     gap: np.ndarray  # m, between the fingertips
     rest_diameter: float = 0.0  # m, after release
     gap_at_end: float = 0.0  # m, between the fingertips at the end
+    lift: np.ndarray | None = None  # m, the gripper's height above its start (MuJoCo)
+    # m, from the lift's start: how far the point of the object that was between the fingers
+    # has moved away from between them (slipping or turning out of the grasp)
+    lift_slip: np.ndarray | None = None
+
+    @property
+    def slip(self) -> float:
+        """m, the object's slip out of the fingers at the end of a lift (0: no lift)."""
+        return float(self.lift_slip[-1]) if self.lift_slip is not None else 0.0
+
+    @property
+    def held(self) -> bool:
+        """The lifted object stayed within 5 mm of the fingers (the issue's criterion)."""
+        return self.lift is not None and self.lift[-1] > 0 and abs(self.slip) <= 0.005
 
     @property
     def displacement(self) -> float:
         """m, how far the object was moved (final minus initial centre)."""
         return float(self.object_position[-1] - self.object_position[0])
+
+
+def lift_at(t: float, setup: GraspSetup) -> float:
+    """m, the gripper's rise at t: a trapezoidal profile (accelerate, lift_speed, decelerate),
+    as an arm moves; a step in velocity would jerk the object out of any grasp."""
+    if setup.lift_start is None or t <= setup.lift_start:
+        return 0.0
+    a, v, h = setup.lift_acceleration, setup.lift_speed, setup.lift_height
+    v = min(v, (a * h) ** 0.5)  # a short lift never reaches the speed
+    ramp = v / a
+    duration = h / v + ramp
+    s = min(t - setup.lift_start, duration)
+    if s < ramp:
+        return 0.5 * a * s * s
+    if s > duration - ramp:
+        return h - 0.5 * a * (duration - s) ** 2
+    return 0.5 * a * ramp * ramp + v * (s - ramp)
 
 
 def trajectory_at(t: float, setup: GraspSetup) -> float:
@@ -208,6 +258,10 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
     object_position = np.zeros(n)
     external = np.zeros(n)
     gap = np.zeros(n)
+    lifting = setup.lift_start is not None
+    lift = np.zeros(n) if lifting else None
+    lift_slip = np.zeros(n) if lifting else None
+    held_point = None  # the grasp point in the object's frame, from the lift's start
     time = np.arange(n) * CONTROL_DT
     current_goal = setup.goal_force
 
@@ -217,6 +271,8 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
         traj = trajectory_at(t, setup)
         push = sum(f for t0, t1, f in setup.disturbances if t0 <= t < t1)
         plant.set_external_force(push)
+        if lifting:
+            plant.set_lift(lift_at(t + CONTROL_DT, setup))  # where it is at the cycle's end
         samples = [plant.sample(0), plant.sample(1)]
         if controller is not None:
             goal = _value_at(setup.goal_schedule, t, setup.goal_force)
@@ -261,6 +317,12 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
         object_position[i] = plant.object_position
         external[i] = push
         gap[i] = plant.gap
+        if lifting:
+            lift[i] = plant.lift
+            if held_point is None and t >= setup.lift_start:
+                held_point = plant.in_object_frame(plant.grasp_point)
+            if held_point is not None:
+                lift_slip[i] = np.linalg.norm(plant.on_object(held_point) - plant.grasp_point)
 
     return GraspRun(
         setup=setup,
@@ -277,5 +339,7 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
         gap=gap,
         rest_diameter=plant.rest_diameter,
         gap_at_end=plant.gap,
+        lift=lift,
+        lift_slip=lift_slip,
         **rec,
     )

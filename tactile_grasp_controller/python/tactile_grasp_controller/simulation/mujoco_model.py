@@ -2,8 +2,10 @@
 
 Frames follow urdf/tiago_tactile_gripper.urdf: the gripper closes along y, the left finger
 on +y, q = 0 closed and 0.045 m open, each sensing surface `FINGER_OFFSET` beyond its joint
-position. The gripper hangs from a mocap body (so that it can be lifted) with its fingers
-pointing down (-z) onto a table at z = 0.
+position. The gripper hangs on a vertical slide joint (`lift`, its motion prescribed by the
+plant, so that the contacts see the lift's velocity, which a mocap body's teleport would
+hide from friction) with its fingers pointing down (-z) onto a table at z = 0; gravity is
+compensated on the gripper's bodies, as TIAGo's arm holds them.
 
 Compliance: the paper's k (Table II) is one finger's force per metre of its own travel into
 the object. MuJoCo's soft contacts are defined in accelerations (their stiffness scales with
@@ -96,14 +98,14 @@ def scene_xml(spec: SceneSpec) -> str:
         surface = sign * FINGER_OFFSET
         pad_centre = surface + sign * PAD_DEPTH / 2
         pads.append(f"""
-      <body name="{name}_finger" pos="0 0 0">
+      <body name="{name}_finger" pos="0 0 0" gravcomp="1">
         <joint name="gripper_{name}_finger_joint" type="slide" axis="0 {sign} 0"
                range="0 {FINGER_TRAVEL}" limited="true" damping="0" armature="0"/>
         <geom name="{name}_finger_mass" type="box" size="0.005 0.005 0.005"
               pos="0 {pad_centre + sign * 0.01} 0" mass="{spec.finger_mass - spec.pad_mass}"
               contype="0"
               conaffinity="0"/>
-        <body name="{name}_pad" pos="0 {pad_centre} {-FINGER_LENGTH}">
+        <body name="{name}_pad" pos="0 {pad_centre} {-FINGER_LENGTH}" gravcomp="1">
           <joint name="{name}_load_cell" type="slide" axis="0 {sign} 0"
                  stiffness="{spec.pad_stiffness}" damping="{spec.pad_damping}"
                  range="-0.001 0.03" limited="true"/>
@@ -126,14 +128,16 @@ def scene_xml(spec: SceneSpec) -> str:
         else ""
     )
     return f"""<mujoco model="tiago_gripper_scene">
-  <option timestep="{spec.timestep}" gravity="0 0 -9.81" cone="elliptic" impratio="10"/>
+  <option timestep="{spec.timestep}" gravity="0 0 -9.81" cone="elliptic" impratio="10"
+          noslip_iterations="10"/>
   <default><geom condim="3"/></default>
   <worldbody>
     <geom name="table" type="plane" size="0.5 0.5 0.01"
           friction="{spec.table_friction} 0.005 0.0001" {stiff}/>
-    <body name="gripper" mocap="true" pos="0 0 {spec.gripper_height + FINGER_LENGTH}">
+    <body name="gripper" pos="0 0 {spec.gripper_height + FINGER_LENGTH}" gravcomp="1">
+      <joint name="lift" type="slide" axis="0 0 1" damping="0"/>
       <geom name="palm" type="box" size="0.02 0.04 0.01" pos="0 0 0.01" contype="0"
-            conaffinity="0" mass="0.1"/>{"".join(pads)}
+            conaffinity="0" mass="1.0"/>{"".join(pads)}
     </body>{body}
   </worldbody>
   <actuator>

@@ -12,6 +12,7 @@ within the servo's limit, as the 1-D plant integrates it.
 from __future__ import annotations
 
 import mujoco
+import numpy as np
 
 from tactile_grasp_controller import _core
 
@@ -51,12 +52,21 @@ class MujocoGripperPlant:
         self.load_cells = _core.LoadCells(load_cell or _core.LoadCellConfig(), seed)
         self.time = 0.0
         self.external_force = 0.0  # N, on the object along +y (the closing axis)
+        self._lift = self.model.joint("lift")
+        self._lift_target = 0.0  # m, where set_lift asked the gripper to be
 
     def step(self, dt: float, command_left: float, command_right: float) -> None:
         """Advances by dt (s) holding the commands (m, joint positions)."""
         h = self.model.opt.timestep
         commands = (command_left, command_right)
-        for _ in range(max(1, round(dt / h))):
+        substeps = max(1, round(dt / h))
+        lift_p, lift_v = self._lift.qposadr[0], self._lift.dofadr[0]
+        lift_speed = (self._lift_target - self.data.qpos[lift_p]) / (substeps * h)
+        for _ in range(substeps):
+            # The lift's prescribed motion: its velocity is set before each step, so the
+            # contacts and friction act on it, and its position follows it exactly.
+            lift_from = self.data.qpos[lift_p]
+            self.data.qvel[lift_v] = lift_speed
             left, right = self.contact_force(0), self.contact_force(1)
             self.load_cells.update(self.time, 0.5 * h, left, right)
             for f in range(2):
@@ -81,6 +91,8 @@ class MujocoGripperPlant:
                 if not lower <= q <= upper:
                     q, v = min(max(q, lower), upper), 0.0
                 self.data.qpos[p], self.data.qvel[a] = q, v
+            self.data.qpos[lift_p] = lift_from + h * lift_speed
+            self.data.qvel[lift_v] = lift_speed
             self.time += h
 
     def position(self, finger: int) -> float:
@@ -103,6 +115,15 @@ class MujocoGripperPlant:
     def sample(self, finger: int):
         return self.load_cells.sample(finger)
 
+    def set_lift(self, height: float) -> None:
+        """The gripper is to be `height` m above where it started by the end of the next
+        step(); it moves there at a constant speed, as a prescribed motion."""
+        self._lift_target = height
+
+    @property
+    def lift(self) -> float:
+        return float(self.data.qpos[self._lift.qposadr[0]])
+
     def set_external_force(self, force: float) -> None:
         """N along +y on the object's centre (a person pushing it), held until changed."""
         self.external_force = force
@@ -114,6 +135,26 @@ class MujocoGripperPlant:
             return None
         body = self.model.body("object").id
         return self.data.xpos[body].copy(), self.data.xquat[body].copy()
+
+    @property
+    def grasp_point(self):
+        """m, the midpoint between the two sensing surfaces (world)."""
+        sites = [self.data.site_xpos[self.model.site(f"{f}_sensor").id] for f in FINGERS]
+        return 0.5 * (sites[0] + sites[1])
+
+    def in_object_frame(self, point):
+        """`point` (world) in the object's frame: where it sits on the object."""
+        x, quat = self.object_pose
+        rotation = np.zeros(9)
+        mujoco.mju_quat2Mat(rotation, quat)
+        return rotation.reshape(3, 3).T @ (point - x)
+
+    def on_object(self, local):
+        """The world position of a point given in the object's frame."""
+        x, quat = self.object_pose
+        rotation = np.zeros(9)
+        mujoco.mju_quat2Mat(rotation, quat)
+        return rotation.reshape(3, 3) @ local + x
 
     @property
     def object_position(self) -> float:
