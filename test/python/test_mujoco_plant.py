@@ -142,6 +142,7 @@ def test_the_lift_follows_a_trapezoidal_profile_to_its_height():
     "name, goal, held",
     [
         ("tape_roll", 2.0, True),  # 49 g: 4 N of friction holds it
+        ("glass_bottle", 2.0, True),  # 265 g (2.6 N) on 2 x 2 N x mu 1: held, and not creeping
         ("glass_bottle", 0.5, False),  # 265 g on 2 x 0.5 N x mu 1: it stays on the table
     ],
 )
@@ -155,5 +156,7 @@ def test_a_grasp_holds_what_its_friction_can_carry(name, goal, held):
     run = run_grasp(setup)
     assert run.lift[-1] == pytest.approx(0.1)
     assert run.held is held
-    if not held:
+    if held:
+        assert run.slip < 1e-4  # before the arm's mass: the bottle crept 9 mm down the pads
+    else:
         assert run.slip == pytest.approx(0.1, abs=0.01)  # the gripper rose without it

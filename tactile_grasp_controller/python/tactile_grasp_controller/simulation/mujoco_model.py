@@ -34,6 +34,12 @@ FINGER_TRAVEL = 0.045  # m, joint range (0 closed)
 PAD_DEPTH = 0.004  # m, pad thickness along the closing axis
 PAD_HALF = (PAD_DEPTH / 2, 0.01, 0.012)  # m, half sizes along (closing, x, z)
 FINGER_LENGTH = 0.08  # m, from the gripper frame down to the pads' centre (the URDF's 0.08)
+# kg, what the lift joint moves: TIAGo's position-controlled arm does not yield to what the
+# fingers hold. The plant prescribes the joint's motion by setting its velocity each step;
+# the contact solver still shares each impulse between the gripper and the object by their
+# masses, and the gripper's share is discarded with the next prescription. With a light
+# gripper (1 kg) that loss let a held 265 g bottle creep down the pads at 2.3 mm/s.
+ARM_MASS = 10000.0
 
 
 @dataclass(frozen=True)
@@ -137,7 +143,7 @@ def scene_xml(spec: SceneSpec) -> str:
     <body name="gripper" pos="0 0 {spec.gripper_height + FINGER_LENGTH}" gravcomp="1">
       <joint name="lift" type="slide" axis="0 0 1" damping="0"/>
       <geom name="palm" type="box" size="0.02 0.04 0.01" pos="0 0 0.01" contype="0"
-            conaffinity="0" mass="1.0"/>{"".join(pads)}
+            conaffinity="0" mass="{ARM_MASS}"/>{"".join(pads)}
     </body>{body}
   </worldbody>
   <actuator>
