@@ -37,6 +37,16 @@ def restore(previous):
     LabJackPython.staticLib = previous or u6_standin.NoExodriver()
 
 
+def streamed(seconds, **settings):
+    """The stream opened with `settings`, its scans over `seconds`, closed; (stream, scans)."""
+    stream = LabJackU6Stream(**settings)
+    stream.open()
+    try:
+        return stream, read_for(stream, seconds)
+    finally:
+        stream.close()
+
+
 def read_for(stream, seconds):
     """(arrival, stamp, volts) of every scan read in `seconds`, polled every 10 ms."""
     scans, end = [], time.monotonic() + seconds
@@ -115,12 +125,7 @@ def test_a_u6_is_chosen_by_its_serial_number_among_several():
 
 
 def test_stream_scans_are_stamped_by_the_scan_clock(u6):
-    stream = LabJackU6Stream(scan_rate=RATE)
-    stream.open()
-    try:
-        scans = read_for(stream, 2.0)
-    finally:
-        stream.close()
+    stream, scans = streamed(2.0, scan_rate=RATE)
     arrivals, stamps = np.array([s[0] for s in scans]), np.array([s[1] for s in scans])
     assert len(scans) == pytest.approx(2.0 * RATE, rel=0.1)
     # After the first second (the anchor settles on the least delayed packet) the stamps are
@@ -141,12 +146,7 @@ def test_missed_scans_are_counted_from_the_stream(u6):
     u6.overflow_after = 60  # auto-recovery ends in packet 60: 10 scans discarded
     u6.overflow_scans = 10
     u6.drop_packets = {120}  # one scan per packet at 150 Hz: one scan lost on USB
-    stream = LabJackU6Stream(scan_rate=RATE)
-    stream.open()
-    try:
-        scans = read_for(stream, 1.2)
-    finally:
-        stream.close()
+    stream, scans = streamed(1.2, scan_rate=RATE)
     assert (stream.missed_scans, stream.lost_packets) == (11, 1)
     gaps = np.round(np.diff([s[1] for s in scans]) * stream.scan_rate).astype(int)
     # The stamps keep to the scan clock across both: a gap of 11 scans (the 10 discarded and
@@ -180,13 +180,8 @@ def test_an_unplugged_stream_fails_and_the_acquisition_reconnects_after_replug(u
 
 def test_the_stamps_follow_the_rate_the_device_really_scans_at(u6):
     # 61 Hz: the 48 MHz / 256 clock divides to 3074, so the U6 scans at 60.9954 Hz.
-    stream = LabJackU6Stream(scan_rate=61.0)
+    stream, scans = streamed(2.5, scan_rate=61.0)
     assert stream.scan_rate == pytest.approx(187500.0 / 3074)
-    stream.open()
-    try:
-        scans = read_for(stream, 2.5)
-    finally:
-        stream.close()
     stamps = np.array([s[1] for s in scans])
     settled = np.diff(stamps[stamps > stamps[0] + 1.0])
     assert np.abs(settled - 3074 / 187500.0).max() < 1e-9  # not 1 / 61: 76 ppm apart
@@ -208,10 +203,5 @@ def test_stream_settings_beyond_the_u6s_are_refused(settings):
 
 def test_a_lost_first_packet_is_counted(u6):
     u6.drop_packets = {0}
-    stream = LabJackU6Stream(scan_rate=RATE)
-    stream.open()
-    try:
-        read_for(stream, 0.3)
-    finally:
-        stream.close()
+    stream, _ = streamed(0.3, scan_rate=RATE)
     assert (stream.lost_packets, stream.missed_scans) == (1, 1)
