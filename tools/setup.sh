@@ -18,6 +18,7 @@ DEBIAN_PACKAGES=(
   python3-actionlib python3-trajectory-msgs python3-sensor-msgs python3-roslaunch
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure python3-rospy
   python3-rosmaster python3-yaml python3-std-srvs python3-diagnostic-msgs python3-diagnostic-updater
+  libegl1 libgl1-mesa-dri  # MuJoCo's off-screen rendering (EGL on Mesa's software driver)
 )
 
 missing=()

@@ -49,7 +49,10 @@ def _simulate_grasp(args) -> Path:
         duration=args.duration,
         seed=args.seed,
         plant_kind=args.plant,
+        lift_start=args.lift,
     )
+    if args.lift is not None:
+        setup.duration = max(setup.duration, args.lift + 3.5)  # the rise and 3 s of holding
     run = run_grasp(setup)
     plant = "" if args.plant == "line" else f"_{args.plant}"  # the 1-D plant's names as before
     name = f"grasp_{args.object}_{args.controller}{plant}_seed{args.seed}"
@@ -69,7 +72,19 @@ def _simulate_grasp(args) -> Path:
         f"{run.gap_at_end * 1e3:.1f} mm; final forces {run.force[-1, 0]:.2f} / "
         f"{run.force[-1, 1]:.2f} N"
     )
+    if run.lift is not None:
+        print(f"lift: {'held' if run.held else 'not held'} (slip {run.slip * 1e3:.1f} mm)")
     print(f"bag: {bag}\nfigure: {figure}")
+    if args.pictures:
+        from tactile_grasp_controller.simulation import pictures
+
+        why_not = pictures.renderer_available()
+        if why_not:
+            print(f"pictures skipped: {why_not}")
+        else:
+            board = pictures.storyboard(run, args.out / f"{name}_storyboard.png")
+            movie = pictures.animation(run, args.out / f"{name}.gif")
+            print(f"storyboard: {board}\nanimation: {movie}")
     return figure
 
 
@@ -130,6 +145,12 @@ def build_parser() -> argparse.ArgumentParser:
         choices=("line", "mujoco"),
         default="line",
         help="the core's 1-D plant, or the MuJoCo scene (3-D object, same servo and load cells)",
+    )
+    g.add_argument(
+        "--lift", type=float, default=None, help="s: lift 0.10 m from then (MuJoCo plant)"
+    )
+    g.add_argument(
+        "--pictures", action="store_true", help="storyboard and GIF (MuJoCo plant, off-screen)"
     )
     g.add_argument("--out", type=Path, default=Path("out") / "grasp")
 

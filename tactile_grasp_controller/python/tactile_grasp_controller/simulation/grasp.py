@@ -104,6 +104,7 @@ class GraspRun:
     # m, from the lift's start: how far the point of the object that was between the fingers
     # has moved away from between them (slipping or turning out of the grasp)
     lift_slip: np.ndarray | None = None
+    scene_qpos: np.ndarray | None = None  # the MuJoCo scene's qpos per cycle (for pictures)
 
     @property
     def slip(self) -> float:
@@ -262,6 +263,8 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
     lift = np.zeros(n) if lifting else None
     lift_slip = np.zeros(n) if lifting else None
     held_point = None  # the grasp point in the object's frame, from the lift's start
+    mujoco_scene = setup.plant_kind == "mujoco"
+    scene_qpos = np.zeros((n, plant.model.nq)) if mujoco_scene else None
     time = np.arange(n) * CONTROL_DT
     current_goal = setup.goal_force
 
@@ -317,6 +320,8 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
         object_position[i] = plant.object_position
         external[i] = push
         gap[i] = plant.gap
+        if mujoco_scene:
+            scene_qpos[i] = plant.data.qpos
         if lifting:
             lift[i] = plant.lift
             if held_point is None and t >= setup.lift_start:
@@ -341,5 +346,6 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
         gap_at_end=plant.gap,
         lift=lift,
         lift_slip=lift_slip,
+        scene_qpos=scene_qpos,
         **rec,
     )

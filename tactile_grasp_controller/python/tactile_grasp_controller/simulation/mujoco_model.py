@@ -25,7 +25,12 @@ and, for a box, a yaw.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
+
+# Rendering, when asked for (pictures.py), is off-screen: the GL backend is chosen when
+# mujoco is first imported, and this module is where the package first imports it.
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco
 
@@ -116,6 +121,7 @@ def scene_xml(spec: SceneSpec) -> str:
                  stiffness="{spec.pad_stiffness}" damping="{spec.pad_damping}"
                  range="-0.001 0.03" limited="true"/>
           <geom name="{name}_pad" type="box" size="{PAD_HALF[1]} {PAD_HALF[0]} {PAD_HALF[2]}"
+                rgba="0.95 0.55 0.1 1"
                 mass="{spec.pad_mass}" friction="{spec.pad_friction} 0.005 0.0001" {stiff}
                 condim="4"/>
           <site name="{name}_sensor" pos="0 {-sign * PAD_DEPTH / 2} 0"/>
@@ -128,7 +134,7 @@ def scene_xml(spec: SceneSpec) -> str:
           quat="{quat[0]} {quat[1]} {quat[2]} {quat[3]}">
       <freejoint name="object"/>
       <geom name="object" {geom} mass="{spec.mass}" friction="{spec.table_friction} 0.005 0.0001"
-            {stiff} condim="4"/>
+            {stiff} condim="4" rgba="0.2 0.45 0.8 1"/>
     </body>"""
         if spec.shape != "none"
         else ""
@@ -137,8 +143,10 @@ def scene_xml(spec: SceneSpec) -> str:
   <option timestep="{spec.timestep}" gravity="0 0 -9.81" cone="elliptic" impratio="10"
           noslip_iterations="10"/>
   <default><geom condim="3"/></default>
+  <visual><headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5"/></visual>
   <worldbody>
-    <geom name="table" type="plane" size="0.5 0.5 0.01"
+    <light pos="0.3 -0.3 0.6" dir="-0.4 0.4 -1" diffuse="0.6 0.6 0.6"/>
+    <geom name="table" type="plane" size="0.5 0.5 0.01" rgba="0.75 0.72 0.68 1"
           friction="{spec.table_friction} 0.005 0.0001" {stiff}/>
     <body name="gripper" pos="0 0 {spec.gripper_height + FINGER_LENGTH}" gravcomp="1">
       <joint name="lift" type="slide" axis="0 0 1" damping="0"/>
