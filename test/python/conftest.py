@@ -1,9 +1,12 @@
 """Shared fixtures of the Python tests. The simulations behind the regression guards run once
 per session."""
 
+import os
 from pathlib import Path
 
 import pytest
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # off-screen, whichever test imports mujoco first
 from tactile_grasp_controller.simulation import experiments
 
 ROOT = Path(__file__).resolve().parents[2]

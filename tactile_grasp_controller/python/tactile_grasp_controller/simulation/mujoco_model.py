@@ -29,7 +29,7 @@ import os
 from dataclasses import dataclass
 
 # Rendering, when asked for (pictures.py), is off-screen: the GL backend is chosen when
-# mujoco is first imported, and this module is where the package first imports it.
+# mujoco is first imported (the package's __init__ sets it too).
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco

@@ -21,6 +21,11 @@ WIDTH, HEIGHT = 480, 360
 
 def renderer_available() -> str | None:
     """None if off-screen rendering works here, else why not (one line)."""
+    backend = os.environ.get("MUJOCO_GL")
+    if backend not in ("egl", "osmesa"):
+        # mujoco was imported for on-screen GL (GLFW); without a display its context aborts
+        # the process, which no exception handler catches.
+        return f"MUJOCO_GL is {backend!r}: set it to egl or osmesa before mujoco is imported"
     try:
         model = mujoco.MjModel.from_xml_string("<mujoco><worldbody/></mujoco>")
         with mujoco.Renderer(model, 16, 16) as renderer:
