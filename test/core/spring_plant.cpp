@@ -4,9 +4,22 @@
 #include <cmath>
 
 namespace tgc_test {
+namespace {
+
+tactile_grasp_controller::core::LoadCellConfig loadCellConfig(const SpringGripperConfig& c) {
+  tactile_grasp_controller::core::LoadCellConfig l;
+  l.rate = c.sensor_rate;
+  l.latency = c.sensor_latency;
+  l.noise_std = {c.noise_std, c.noise_std};
+  l.bias_error = {0.0, 0.0};
+  l.quantum = 0.0;  // the ideal plant publishes the value unrounded
+  return l;
+}
+
+}  // namespace
 
 SpringGripperPlant::SpringGripperPlant(const SpringGripperConfig& config, double q0)
-    : config_(config), q_{q0, q0}, rng_(config.seed) {}
+    : config_(config), q_{q0, q0}, load_cells_(loadCellConfig(config), config.seed) {}
 
 double SpringGripperPlant::force(int finger) const {
   // Penetration of the fingertip surface into the object's surface on its side.
@@ -23,25 +36,8 @@ void SpringGripperPlant::step(double now, double dt, double command_left, double
                                        -config_.max_velocity, config_.max_velocity);
     q_[f] += velocity * dt;
   }
-  if (now + 1e-12 >= next_sample_time_) {
-    next_sample_time_ += 1.0 / config_.sensor_rate;
-    for (int f = 0; f < 2; ++f) {
-      if (pending_count_[f] == static_cast<int>(pending_[f].size())) continue;
-      const double value = force(f) + config_.noise_std * noise_(rng_);
-      pending_[f][pending_count_[f]++] = {now + config_.sensor_latency, {value, now}};
-    }
-  }
-  for (int f = 0; f < 2; ++f) {
-    int kept = 0;
-    for (int i = 0; i < pending_count_[f]; ++i) {
-      if (pending_[f][i].available_at <= now + 1e-12) {
-        published_[f] = pending_[f][i].sample;
-      } else {
-        pending_[f][kept++] = pending_[f][i];
-      }
-    }
-    pending_count_[f] = kept;
-  }
+  // The core's load cells (the plants' own): sampled at the new positions, stamped `now`.
+  load_cells_.update(now, 1e-12, {force(0), force(1)});
 }
 
 }  // namespace tgc_test

@@ -7,9 +7,9 @@
 
 #include <array>
 #include <cstdint>
-#include <random>
 
 #include "tactile_grasp_controller/core/contact_detector.h"
+#include "tactile_grasp_controller/core/load_cells.h"
 
 namespace tgc_test {
 
@@ -37,22 +37,12 @@ class SpringGripperPlant {
 
   double position(int finger) const { return q_[finger]; }
   double force(int finger) const;  // N, true contact force
-  const TactileSample& sample(int finger) const { return published_[finger]; }
+  const TactileSample& sample(int finger) const { return load_cells_.sample(finger); }
 
  private:
-  struct Pending {
-    double available_at;
-    TactileSample sample;
-  };
-
   SpringGripperConfig config_;
   std::array<double, 2> q_;
-  std::array<TactileSample, 2> published_{};
-  std::array<std::array<Pending, 16>, 2> pending_{};
-  std::array<int, 2> pending_count_{0, 0};
-  double next_sample_time_ = 0.0;
-  std::mt19937 rng_;
-  std::normal_distribution<double> noise_{0.0, 1.0};
+  tactile_grasp_controller::core::LoadCells load_cells_;
 };
 
 }  // namespace tgc_test

@@ -20,6 +20,11 @@ from .daq import DaqDevice, DaqError
 SATURATION = 0.98  # a reading beyond this fraction of the input range may be clipped
 
 
+def saturation_limit(device) -> float:
+    """V: a reading of at least this size (either sign) is at the device's range limit."""
+    return SATURATION * getattr(device, "range_volts", math.inf)
+
+
 @dataclass
 class Sample:
     stamp: float  # s, clock time just before the device was read
@@ -146,7 +151,7 @@ class Acquisition:
                 stamp, f"device returned {volts!r} for {len(self.calibration.sensors)} sensors"
             )
             return None
-        limit = SATURATION * getattr(self._device, "range_volts", math.inf)
+        limit = saturation_limit(self._device)
         saturated = [abs(v) >= limit for v in volts]
         self._feed_tare(volts, saturated)
         forces = self.calibration.newtons(volts)

@@ -16,7 +16,6 @@ from __future__ import annotations
 import datetime
 import math
 import os
-import shutil
 import stat
 import tempfile
 from dataclasses import asdict, dataclass, field
@@ -226,19 +225,23 @@ def load_calibration(path: str | os.PathLike, drop_bad_thresholds: bool = False)
     return calibration
 
 
-def _keep_previous(path: Path, previous: os.stat_result) -> None:
-    """`path` copied to `<path>.previous`, renamed into place (so that a `.previous` left by
-    another user, a run with sudo, does not stop the save) with the file's mode and owner."""
-    handle, copy = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.previous.")
-    os.close(handle)
+def _replace_atomically(target: Path, data: bytes, like: os.stat_result | None) -> None:
+    """`target` holds `data`, written to a temporary file and renamed over it, so that it is
+    never half-written and a file left by another user (a run with sudo) does not stop it. It
+    takes the mode and owner of `like` (mkstemp's 0600 would lock the node out), 0644 when
+    there is none."""
+    handle, temporary = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.")
     try:
-        shutil.copyfile(path, copy)
-        os.chmod(copy, stat.S_IMODE(previous.st_mode))
-        if os.geteuid() == 0:
-            os.chown(copy, previous.st_uid, previous.st_gid)
-        os.replace(copy, path.with_name(path.name + ".previous"))
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(data)
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.chmod(temporary, stat.S_IMODE(like.st_mode) if like is not None else 0o644)
+        if like is not None and os.geteuid() == 0:
+            os.chown(temporary, like.st_uid, like.st_gid)
+        os.replace(temporary, target)
     except BaseException:
-        Path(copy).unlink(missing_ok=True)
+        Path(temporary).unlink(missing_ok=True)
         raise
 
 
@@ -259,22 +262,8 @@ def save_calibration(calibration: Calibration, path: str | os.PathLike) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     text = "# tactile_labjack_driver calibration: force [N] = scale [N/V] * (volts - bias [V])\n"
     text += yaml.safe_dump({"sensors": [asdict(s) for s in calibration.sensors]}, sort_keys=False)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(handle, "w") as stream:
-            stream.write(text)
-            stream.flush()
-            os.fsync(stream.fileno())
-        # mkstemp makes 0600: the file keeps the old one's mode and owner (a calibration run
-        # with sudo must not lock out the node), 0644 when new.
-        previous = path.stat() if path.exists() else None
-        os.chmod(temporary, stat.S_IMODE(previous.st_mode) if previous else 0o644)
-        if previous is not None and os.geteuid() == 0:
-            os.chown(temporary, previous.st_uid, previous.st_gid)
-        if previous is not None:  # copied, so that `path` itself is never missing
-            _keep_previous(path, previous)
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+    previous = path.stat() if path.exists() else None
+    if previous is not None:  # copied, so that `path` itself is never missing
+        _replace_atomically(path.with_name(path.name + ".previous"), path.read_bytes(), previous)
+    _replace_atomically(path, text.encode(), previous)
     return path

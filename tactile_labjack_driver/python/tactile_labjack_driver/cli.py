@@ -25,6 +25,7 @@ import yaml
 from tqdm import tqdm
 
 from . import procedures
+from .acquisition import saturation_limit
 from .calibration import (
     CalibrationError,
     default_calibration,
@@ -138,15 +139,10 @@ def _average(device, readings, index, label, name):
 def _check_in_range(device, names, rows) -> None:
     """Refuses readings (rows x sensors) at the limit of the device's input range: clipped,
     they would bias the fit or the noise, and the publisher would give NaN there."""
-    from .acquisition import SATURATION
-
+    limit = saturation_limit(device)
     range_volts = getattr(device, "range_volts", math.inf)
     peaks = np.abs(np.asarray(rows, dtype=float)).max(axis=0)
-    clipped = [
-        f"{n} reads {p:.4g} V"
-        for n, p in zip(names, peaks, strict=True)
-        if p >= SATURATION * range_volts
-    ]
+    clipped = [f"{n} reads {p:.4g} V" for n, p in zip(names, peaks, strict=True) if p >= limit]
     if clipped:
         raise CalibrationError(
             f"{', '.join(clipped)}, at the limit of the +-{range_volts:g} V input range (the "
@@ -333,7 +329,6 @@ def run_sensitivity(args) -> int:
 
 
 def run_monitor(args) -> int:
-    from .acquisition import SATURATION
     from .monitor import Monitor
 
     calibration = _load(args.calibration)
@@ -344,7 +339,7 @@ def run_monitor(args) -> int:
     device, clock = _open_device(args, calibration)
     if isinstance(device, FakeLoadCells):
         device.rate = args.rate  # its simulated clock keeps the monitor's pace
-    limit = SATURATION * getattr(device, "range_volts", math.inf)
+    limit = saturation_limit(device)
     interactive = sys.stdout.isatty()
     shown = 0
     start = time.monotonic()

@@ -74,7 +74,7 @@ class LabJackU6:
         except DaqError:
             raise
         except Exception as error:
-            raise _open_error(lj, error, self.serial) from error
+            raise _open_error(lj, error) from error
         self._device = device
         # LabJackPython reads it from the device while opening.
         self.serial_number = getattr(device, "serialNumber", None) or self.serial
@@ -93,20 +93,14 @@ class LabJackU6:
         the device before the handle is ours, and on a short answer leaves it claimed. Any
         failure from here on closes it."""
         device = self._u6.U6(autoOpen=False)
-        try:
+        with _closed_on_failure(device):
             device.open(handleOnly=True, loadCalibration=False, **where)
             device.configU6()  # also reads the serial number
-        except Exception:
-            _close_quietly(device)
-            raise
         return device
 
     def _calibrated(self, device):
-        try:
+        with _closed_on_failure(device):
             device.getCalibrationData()
-        except Exception:
-            _close_quietly(device)
-            raise
         return device
 
     def _open_first(self):
@@ -158,6 +152,16 @@ class LabJackU6:
             _close_quietly(device)
 
 
+@contextlib.contextmanager
+def _closed_on_failure(device):
+    """Closes `device` if the block fails, and lets the failure through."""
+    try:
+        yield
+    except Exception:
+        _close_quietly(device)
+        raise
+
+
 def _close_quietly(device) -> None:
     with contextlib.suppress(Exception):  # already gone with the USB link
         device.close()
@@ -172,34 +176,20 @@ def _one_line(error: BaseException) -> str:
     return f"{type(error).__name__}: {text}" if text else type(error).__name__
 
 
-def _open_error(lj: ModuleType, error: Exception, serial: int | None) -> DaqError:
-    """The one-line DaqError for a failure while opening, with what to do about it."""
+def _open_error(lj: ModuleType, error: Exception) -> DaqError:
+    """The one-line DaqError for a failure while opening the first U6, with what to do about
+    it (a U6 chosen by serial number is looked for by `_open_by_serial`, which says itself)."""
     if isinstance(error, lj.NullHandleException):
         if "access or claim" in str(error):
             return DaqError(
                 "permission denied opening the LabJack U6 (or another process holds it): "
                 f"install the udev rule ({UDEV_RULE_HINT}) and replug, or close the other program"
             )
-        which = "" if serial is None else f" with serial number {serial}"
-        return DaqError(f"no LabJack U6{which} found on USB: check the cable and power")
+        return DaqError("no LabJack U6 found on USB: check the cable and power")
     if isinstance(error, AttributeError):  # LabJackPython found no liblabjackusb on import
         return DaqError(
             "the LabJack Exodriver (liblabjackusb) is not installed: build it from "
             "https://github.com/labjack/exodriver and install its udev rules"
-        )
-    if isinstance(error, lj.LabJackException) and getattr(error, "errorCode", None) == 1007:
-        # LJE_LABJACK_NOT_FOUND: no U6 on USB had that serial number (or those that did could
-        # not be opened, which LabJackPython says in the text).
-        which = "" if serial is None else f" with serial number {serial}"
-        held = "not already open" in str(error)
-        return DaqError(
-            f"no LabJack U6{which} found on USB"
-            + (
-                f": one could not be opened (permission: {UDEV_RULE_HINT}; or another process "
-                "holds it)"
-                if held
-                else ": check the cable, the power and the serial number"
-            )
         )
     if isinstance(error, lj.LabJackException):
         return DaqError(f"the LabJack U6 did not answer while opening: {_one_line(error)}")

@@ -130,9 +130,7 @@ class LabJackU6Stream:
         self.range_volts = self._command.range_volts
         self.resolution_index = max(1, resolution_index)
         self._clock_settings = scan_clock_settings(scan_rate)
-        self.requested_rate = scan_rate
         self.scan_rate = self._clock_settings[3]  # what the device's divider gives
-        self.serial = serial
         self._clock = clock
         self._anchor_bound = anchor_bound
         self._queue: collections.deque[tuple[float, list[float]]] = collections.deque(

@@ -77,6 +77,7 @@ class PublisherNode:
             )
         channels = self.calibration.channels
         self.streaming = settings.device == "u6" and settings.mode == "stream"
+        expected_rate = settings.rate  # Hz: a reading per loop, or the stream's scans
         if self.streaming:
             arguments = dict(
                 channels=channels,
@@ -86,7 +87,8 @@ class PublisherNode:
                 serial=settings.serial,
                 clock=rospy.get_time,
             )
-            LabJackU6Stream(**arguments)  # validates the settings now
+            # Made now to check the settings; its scan rate is what the divider really gives.
+            expected_rate = LabJackU6Stream(**arguments).scan_rate
             factory = functools.partial(LabJackU6Stream, **arguments)
         elif settings.device == "u6":
             arguments = (channels, settings.gain_index, settings.resolution_index)
@@ -115,8 +117,7 @@ class PublisherNode:
         self.updater.add("tactile sensors", self.diagnose)
         # Within 10 % of the configured rate over the last 5 updates, as diagnostic_updater's
         # frequency status reports it.
-        expected = LabJackU6Stream(**arguments).scan_rate if self.streaming else settings.rate
-        self.frequency_bounds = {"min": expected, "max": expected}
+        self.frequency_bounds = {"min": expected_rate, "max": expected_rate}
         self.frequency = FrequencyStatus(FrequencyStatusParam(self.frequency_bounds, 0.1, 5))
         self.updater.add(self.frequency)
         self.stream_counts = (0, 0, 0)

@@ -12,7 +12,6 @@ within the servo's limit, as the 1-D plant integrates it.
 from __future__ import annotations
 
 import mujoco
-import numpy as np
 
 from tactile_grasp_controller import _core
 
@@ -144,17 +143,13 @@ class MujocoGripperPlant:
 
     def in_object_frame(self, point):
         """`point` (world) in the object's frame: where it sits on the object."""
-        x, quat = self.object_pose
-        rotation = np.zeros(9)
-        mujoco.mju_quat2Mat(rotation, quat)
-        return rotation.reshape(3, 3).T @ (point - x)
+        body = self.model.body("object").id
+        return self.data.xmat[body].reshape(3, 3).T @ (point - self.data.xpos[body])
 
     def on_object(self, local):
         """The world position of a point given in the object's frame."""
-        x, quat = self.object_pose
-        rotation = np.zeros(9)
-        mujoco.mju_quat2Mat(rotation, quat)
-        return rotation.reshape(3, 3) @ local + x
+        body = self.model.body("object").id
+        return self.data.xmat[body].reshape(3, 3) @ local + self.data.xpos[body]
 
     @property
     def object_position(self) -> float:
