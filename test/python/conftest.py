@@ -1,12 +1,12 @@
 """Shared fixtures of the Python tests. The simulations behind the regression guards run once
 per session."""
 
-import os
 from pathlib import Path
 
 import pytest
 
-os.environ.setdefault("MUJOCO_GL", "egl")  # off-screen, whichever test imports mujoco first
+# First of all the tests' imports: the simulation package sets MuJoCo's off-screen GL backend
+# before any test module imports mujoco.
 from tactile_grasp_controller.simulation import experiments
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -25,14 +25,9 @@ and, for a box, a yaw.
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass
 
-# Rendering, when asked for (pictures.py), is off-screen: the GL backend is chosen when
-# mujoco is first imported (the package's __init__ sets it too).
-os.environ.setdefault("MUJOCO_GL", "egl")
-
-import mujoco
+import mujoco  # off-screen: MUJOCO_GL is set by this package's __init__
 
 FINGER_OFFSET = 0.005  # m, sensing surface beyond the joint position (the URDF's)
 FINGER_TRAVEL = 0.045  # m, joint range (0 closed)

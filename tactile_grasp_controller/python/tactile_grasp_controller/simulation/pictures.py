@@ -8,11 +8,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import mujoco  # off-screen: MUJOCO_GL is set by this package's __init__
 import numpy as np
-
-os.environ.setdefault("MUJOCO_GL", "egl")  # off-screen; before mujoco is imported
-
-import mujoco
 
 from .grasp import GraspRun, make_plant
 
