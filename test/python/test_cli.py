@@ -49,17 +49,25 @@ def test_bad_options_exit_2_with_a_message(tmp_path):
 
 
 def test_experiment_report_with_tables_and_figures(tmp_path):
-    assert cli.main(["simulate", "experiment1", "--trials", "2", "--out", str(tmp_path)]) == 0
+    args = ["simulate", "experiment1", "--trials", "2", "--plant", "line", "--no-pictures"]
+    assert cli.main([*args, "--out", str(tmp_path)]) == 0
     report = (tmp_path / "report.md").read_text()
     assert "| JTC (trajectory only) |" in report
+    assert "| authors' logic |" in report  # the three controllers side by side
     assert "28.0 ± 1.5" in report  # the paper's number beside ours
-    assert (tmp_path / "figures" / "experiment1_tape_roll.png").read_bytes().startswith(PNG)
-    assert len(list((tmp_path / "bags").glob("*.bag"))) == 4
+    assert "## Calibration" in report
+    assert "Pictures skipped: pictures not asked for" in report
+    figure = tmp_path / "figures" / "experiment1_tape_roll_line.png"
+    assert figure.read_bytes().startswith(PNG)
+    assert len(list((tmp_path / "bags").glob("*.bag"))) == 6
+
+
+def test_the_lift_needs_the_mujoco_plant(tmp_path):
+    args = ["simulate", "lift", "--plant", "line", "--out", str(tmp_path)]
+    assert cli.main(args) == 2
 
 
 def test_no_bags_option(tmp_path):
-    assert (
-        cli.main(["simulate", "experiment1", "--trials", "1", "--no-bags", "--out", str(tmp_path)])
-        == 0
-    )
+    args = ["simulate", "experiment1", "--trials", "1", "--plant", "line", "--no-bags"]
+    assert cli.main([*args, "--no-pictures", "--out", str(tmp_path)]) == 0
     assert not (tmp_path / "bags").exists()

@@ -16,24 +16,32 @@ from tactile_grasp_controller.simulation import experiments, report
 from tactile_grasp_controller.simulation.bag_writer import write_bag
 from tactile_grasp_controller.simulation.grasp import GraspSetup, run_grasp
 from tactile_grasp_controller.simulation.objects import OBJECTS
+from tactile_grasp_controller.simulation.world import load_world
 
 
-def _simulate_experiments(names: list[str], out: Path, trials: int, bags: bool) -> Path:
-    total = sum(experiments.count_trials(n, trials) for n in names)
+def _simulate_experiments(args, names: list[str]) -> Path:
+    world = load_world(args.world)
+    plants = ("mujoco", "line") if args.plant == "both" else (args.plant,)
+    work = [(n, p) for p in plants for n in names if experiments.count_trials(n, 1, p, world)]
+    if not work:
+        raise ValueError(f"{', '.join(names)}: nothing to run on the {args.plant} plant")
+    total = sum(experiments.count_trials(n, args.trials, p, world) for n, p in work)
     results = {}
     with tqdm(total=total, desc="simulated grasps", unit="grasp", file=sys.stderr) as bar:
-        for name in names:
-            bar.set_postfix_str(name)
-            results[name] = experiments.run_experiment(name, trials, lambda _: bar.update(1))
+        for name, plant in work:
+            bar.set_postfix_str(f"{name} ({plant})")
+            results[(name, plant)] = experiments.run_experiment(
+                name, args.trials, lambda _: bar.update(1), plant, world, args.jobs
+            )
     # The report is measured from the bags, as a robot's recordings would be; without
     # --no-bags they stay in out/bags for `tactile-grasp analyze`.
     with tempfile.TemporaryDirectory() as scratch:
-        folder = out / "bags" if bags else Path(scratch)
+        folder = args.out / "bags" if not args.no_bags else Path(scratch)
         paths = {}
         trials_all = [t for r in results.values() for t in r.trials]
         for trial in tqdm(trials_all, desc="writing bags", unit="bag", file=sys.stderr):
             paths[trial.name] = write_bag(trial.run, folder / f"{trial.name.replace('/', '_')}.bag")
-        return report.write_report(results, paths, out)
+        return report.write_report(results, paths, args.out, world, not args.no_pictures)
 
 
 def _simulate_grasp(args) -> Path:
@@ -119,11 +127,34 @@ def build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True)
     simulate = commands.add_parser("simulate", help="grasps on the simulated TIAGo gripper")
     what = simulate.add_subparsers(dest="what", required=True)
-    for name in (*experiments.EXPERIMENTS, "all"):
-        p = what.add_parser(name, help=f"run {name} and write its report")
+    helps = {
+        "all": "every experiment on both plants, and the report",
+        "calibration": "experiments 1 and 2: the fit of the paper's Table II",
+    }
+    for name in (*experiments.EXPERIMENTS, *helps):
+        p = what.add_parser(name, help=helps.get(name, f"run {name} and write its report"))
         p.add_argument("--out", type=Path, default=Path("out") / name, help="output folder")
         p.add_argument("--trials", type=int, default=3, help="trials per condition")
+        p.add_argument(
+            "--plant",
+            choices=("both", "mujoco", "line"),
+            default="both",
+            help="the MuJoCo scene, the 1-D plant, or both side by side",
+        )
+        p.add_argument(
+            "--world",
+            type=Path,
+            default=None,
+            help="the simulated world's parameters (default config/simulation_calibration.yaml)",
+        )
+        p.add_argument(
+            "--jobs",
+            type=int,
+            default=experiments.default_jobs(),
+            help="processes running trials (the results do not depend on it)",
+        )
         p.add_argument("--no-bags", action="store_true", help="do not write a bag per run")
+        p.add_argument("--no-pictures", action="store_true", help="no rendered pictures")
     g = what.add_parser("grasp", help="one grasp, its bag and its figure")
     g.add_argument("--object", choices=sorted(OBJECTS), default="tape_roll")
     g.add_argument(
@@ -186,8 +217,11 @@ def main(argv: list[str] | None = None) -> int:
         if args.what == "grasp":
             _simulate_grasp(args)
         else:
-            names = list(experiments.EXPERIMENTS) if args.what == "all" else [args.what]
-            path = _simulate_experiments(names, args.out, args.trials, not args.no_bags)
+            names = {
+                "all": list(experiments.EXPERIMENTS),
+                "calibration": ["experiment1", "experiment2"],
+            }.get(args.what, [args.what])
+            path = _simulate_experiments(args, names)
             print(f"report: {path} ({time.monotonic() - start:.0f} s)")
     except ValueError as error:  # invalid parameters, plant settings or options
         print(f"tactile-grasp: error: {error}", file=sys.stderr)

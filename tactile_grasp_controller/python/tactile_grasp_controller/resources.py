@@ -31,3 +31,7 @@ def gripper_urdf() -> Path:
 
 def message_dir() -> Path:
     return project_root() / "msg"
+
+
+def simulation_calibration() -> Path:
+    return project_root() / "config" / "simulation_calibration.yaml"

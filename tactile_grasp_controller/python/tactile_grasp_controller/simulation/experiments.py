@@ -1,28 +1,36 @@
-"""The paper's three experiments on the simulated gripper (sec. IV), each trial a seeded run of
-the real controller core or of the open-loop baseline."""
+"""The paper's three experiments (sec. IV) and a grasp-and-lift, on either simulated plant, each
+trial a seeded run of one of three controllers in the same world (world.py): the open-loop
+baseline (plain JTC), the authors' logic (authors_controller.py) and this package's core."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+import os
+from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from tactile_grasp_controller.simulation.grasp import GraspRun, GraspSetup, run_grasp
+from tactile_grasp_controller.simulation.grasp import PLANTS, GraspRun, GraspSetup, run_grasp
 from tactile_grasp_controller.simulation.objects import (
     GLASS_BOTTLE,
     STYROFOAM,
     TAPE_ROLL,
+    ObjectSpec,
 )
+from tactile_grasp_controller.simulation.world import World, load_world
 
+CONTROLLERS = ("baseline", "authors", "tactile")  # the columns of every table
 GOAL_FORCE = 2.0  # N, the grasp force of experiments 1 and 2 (the paper does not state it)
-OFFSET = 0.012  # m, experiment 2's placement towards the left finger
-PLACEMENT_JITTER = 0.0005  # m, standard deviation of where a trial's object really stands
 GRASP_DURATION = 10.0  # s
 KI_VALUES = (3.1, 6.2)  # experiment 3
 STEP_TIME = 8.0  # s, experiment 3's goal step 1 N -> 2 N
 DISTURBANCE_WINDOW = (14.0, 22.0)  # s
 EXPERIMENT3_DURATION = 30.0  # s
+LIFT_GOALS = (0.5, 1.0, 2.0)  # N, the lift experiment's grasp forces
+LIFT_START = 6.0  # s, the gripper rises 0.10 m from then and holds 3 s
+LIFT_DURATION = 10.2  # s
+Q_OPEN = GraspSetup.q_open
 
 # What the paper reports, for the report's side-by-side tables.
 PAPER = {
@@ -39,13 +47,14 @@ Progress = Callable[[str], None]
 
 @dataclass
 class Trial:
-    name: str  # e.g. "experiment2/tape_roll/tactile/seed2"
+    name: str  # e.g. "mujoco/tape_roll/tactile/seed2"
     run: GraspRun
 
 
 @dataclass
 class ExperimentResult:
     name: str
+    plant: str = "line"
     trials: list[Trial] = field(default_factory=list)
 
     def select(self, **keys) -> list[Trial]:
@@ -53,51 +62,57 @@ class ExperimentResult:
         return [t for t in self.trials if all(f"/{v}/" in f"/{t.name}/" for v in keys.values())]
 
 
-def _run_all(name: str, setups: Iterable[tuple[str, GraspSetup]], progress: Progress | None):
-    result = ExperimentResult(name)
-    for trial_name, setup in setups:
-        result.trials.append(Trial(f"{name}/{trial_name}", run_grasp(setup)))
-        if progress:
-            progress(trial_name)
-    return result
+def _setup(world: World, plant: str, obj: ObjectSpec, controller: str, seed: int, **kw):
+    """A trial of `obj` in the world drawn for `seed`; `centred` places it between the fingers
+    (experiments 1 and 3), else `clearance` from the left finger (experiment 2)."""
+    trial_object = world.object(obj, seed)
+    centred = kw.pop("centred", False)
+    offset = world.placement_error(seed) if centred else world.offset(trial_object, Q_OPEN, seed)
+    return GraspSetup(
+        trial_object,
+        controller=controller,
+        offset=offset,
+        seed=seed,
+        plant=world.plant_config(),
+        plant_kind=plant,
+        **kw,
+    )
 
 
-def placement(seed: int, nominal: float) -> float:
-    """Where the object of a trial stands: nobody places it twice on the same millimetre."""
-    return nominal + float(np.random.default_rng(1000 + seed).normal(0.0, PLACEMENT_JITTER))
-
-
-def experiment1_setups(trials: int = 3):
-    """Squeeze of the soft tape roll, centred: its diameter after the grasp."""
-    for controller in ("baseline", "tactile"):
+def experiment1_setups(trials: int, plant: str, world: World):
+    """Squeeze of the soft tape roll, centred: its diameter during and after the grasp."""
+    for controller in CONTROLLERS:
         for seed in range(1, trials + 1):
             yield (
                 f"tape_roll/{controller}/seed{seed}",
-                GraspSetup(
+                _setup(
+                    world,
+                    plant,
                     TAPE_ROLL,
-                    controller=controller,
-                    offset=placement(seed, 0.0),
+                    controller,
+                    seed,
+                    centred=True,
                     goal_force=GOAL_FORCE,
                     duration=GRASP_DURATION,
-                    seed=seed,
                 ),
             )
 
 
-def experiment2_setups(trials: int = 3):
+def experiment2_setups(trials: int, plant: str, world: World):
     """The object placed towards the left finger: how far each controller pushes it."""
     for obj in (STYROFOAM, TAPE_ROLL, GLASS_BOTTLE):
-        for controller in ("baseline", "tactile"):
+        for controller in CONTROLLERS:
             for seed in range(1, trials + 1):
                 yield (
                     f"{obj.name}/{controller}/seed{seed}",
-                    GraspSetup(
+                    _setup(
+                        world,
+                        plant,
                         obj,
-                        controller=controller,
-                        offset=placement(seed, OFFSET),
+                        controller,
+                        seed,
                         goal_force=GOAL_FORCE,
                         duration=GRASP_DURATION,
-                        seed=seed,
                     ),
                 )
 
@@ -115,41 +130,120 @@ def disturbances(seed: int, count: int = 3) -> list[tuple[float, float, float]]:
     return pushes
 
 
-def experiment3_setups(trials: int = 3):
-    """Force maintenance (HOLD): a goal step, then random pushes, with Ki 3.1 and 6.2."""
+def experiment3_setups(trials: int, plant: str, world: World):
+    """Force maintenance (HOLD): a goal step, then random pushes, with Ki 3.1 and 6.2. Only
+    this package's controller: the baseline has no force goal, and the authors' logic holds
+    its command once it has succeeded (what their code does)."""
     for ki in KI_VALUES:
         for seed in range(1, trials + 1):
             yield (
                 f"tape_roll/ki{ki}/seed{seed}",
-                GraspSetup(
+                _setup(
+                    world,
+                    plant,
                     TAPE_ROLL,
-                    controller="tactile",
+                    "tactile",
+                    seed,
+                    centred=True,
                     mode="hold",
-                    offset=placement(seed, 0.0),
                     goal_force=1.0,
                     goal_schedule=[(STEP_TIME, 2.0)],
                     ki=ki,
                     duration=EXPERIMENT3_DURATION,
-                    seed=seed,
                     disturbances=disturbances(seed),
                 ),
             )
+
+
+def lift_setups(trials: int, plant: str, world: World):
+    """Grasp as in experiment 2, then lift 0.10 m at 0.1 m/s and hold 3 s (MuJoCo only: the
+    1-D plant has no height). The baseline has no goal force: one row per object."""
+    if plant != "mujoco":
+        return
+    for obj in (STYROFOAM, TAPE_ROLL, GLASS_BOTTLE):
+        for controller in CONTROLLERS:
+            for goal in LIFT_GOALS if controller != "baseline" else (GOAL_FORCE,):
+                for seed in range(1, trials + 1):
+                    yield (
+                        f"{obj.name}/{controller}/goal{goal}/seed{seed}",
+                        _setup(
+                            world,
+                            plant,
+                            obj,
+                            controller,
+                            seed,
+                            goal_force=goal,
+                            duration=LIFT_DURATION,
+                            lift_start=LIFT_START,
+                        ),
+                    )
 
 
 EXPERIMENTS = {
     "experiment1": experiment1_setups,
     "experiment2": experiment2_setups,
     "experiment3": experiment3_setups,
+    "lift": lift_setups,
 }
 
 
-def run_experiment(name: str, trials: int = 3, progress: Progress | None = None):
+def _setups(name: str, trials: int, plant: str, world: World) -> list[tuple[str, GraspSetup]]:
     if name not in EXPERIMENTS:
         raise ValueError(f"unknown experiment '{name}'; known: {', '.join(EXPERIMENTS)}")
+    if plant not in PLANTS:
+        raise ValueError(f"plant '{plant}' is not one of {PLANTS}")
     if trials < 1:
         raise ValueError("trials must be at least 1")
-    return _run_all(name, EXPERIMENTS[name](trials), progress)
+    return list(EXPERIMENTS[name](trials, plant, world))
 
 
-def count_trials(name: str, trials: int = 3) -> int:
-    return sum(1 for _ in EXPERIMENTS[name](trials))
+def _run_trial(name: str, trials: int, plant: str, world: World, index: int) -> GraspRun:
+    """One trial in a worker process: the setup is made again there (the core's configuration
+    objects do not pickle), and the run comes back without it."""
+    _, setup = _setups(name, trials, plant, world)[index]
+    run = run_grasp(setup)
+    run.setup = None
+    return run
+
+
+def default_jobs() -> int:
+    return max(1, min(4, os.cpu_count() or 1))
+
+
+def run_experiment(
+    name: str,
+    trials: int = 3,
+    progress: Progress | None = None,
+    plant: str = "line",
+    world: World | None = None,
+    jobs: int = 1,
+) -> ExperimentResult:
+    """Runs every trial of `name` on `plant` in `world` (default: the calibrated one), in
+    `jobs` processes; the result is the same for any `jobs`."""
+    if jobs < 1:
+        raise ValueError(f"jobs must be at least 1, got {jobs}")
+    world = world if world is not None else load_world()
+    setups = _setups(name, trials, plant, world)
+    result = ExperimentResult(name, plant)
+    if jobs <= 1 or len(setups) <= 1:
+        runs: Iterator[GraspRun] = (run_grasp(setup) for _, setup in setups)
+    else:
+        pool = ProcessPoolExecutor(min(jobs, len(setups)))
+        runs = pool.map(
+            _run_trial,
+            *zip(*[(name, trials, plant, world, i) for i in range(len(setups))], strict=True),
+        )
+    try:
+        for (trial_name, setup), run in zip(setups, runs, strict=True):
+            run.setup = setup
+            result.trials.append(Trial(f"{plant}/{trial_name}", run))
+            if progress:
+                progress(trial_name)
+    finally:
+        if jobs > 1 and len(setups) > 1:
+            pool.shutdown(cancel_futures=True)
+    return result
+
+
+def count_trials(name: str, trials: int = 3, plant: str = "line", world: World | None = None):
+    return len(_setups(name, trials, plant, world if world is not None else load_world()))

@@ -1,10 +1,13 @@
-"""The simulation report: markdown tables beside the paper's numbers and figures like its
-Fig. 4, in an output folder. Every number and figure comes from the runs' bags through the
-bag analysis (`tactile_grasp_controller.analysis`), the same code that analyses a robot's
-recordings; only the paper's numbers and the experiments' design come from here."""
+"""The simulation report: the calibration against the paper, the experiments on both plants
+with the three controllers side by side, the lift, figures like the paper's Fig. 4 and pictures
+of the MuJoCo scene, in an output folder. Every grasp measure comes from the runs' bags through
+the bag analysis (`tactile_grasp_controller.analysis`), the same code that analyses a robot's
+recordings; the lift's hold, which no robot bag records, comes from the simulation's object
+pose. Only the paper's numbers and the experiments' design come from here."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -13,15 +16,24 @@ import numpy as np
 from tactile_grasp_controller.analysis import figures, grasp_metrics, tables
 from tactile_grasp_controller.analysis.recording import Grasp, read_grasps
 from tactile_grasp_controller.simulation.experiments import (
+    CONTROLLERS,
     DISTURBANCE_WINDOW,
     GOAL_FORCE,
     KI_VALUES,
+    LIFT_GOALS,
     PAPER,
     STEP_TIME,
     ExperimentResult,
 )
+from tactile_grasp_controller.simulation.world import World
 
-LABELS = {"baseline": "JTC (trajectory only)", "tactile": "tactile controller"}
+LABELS = {
+    "baseline": "JTC (trajectory only)",
+    "authors": "authors' logic",
+    "tactile": "this controller",
+}
+PLANT_LABELS = {"mujoco": "MuJoCo", "line": "1-D plant"}
+Results = dict[tuple[str, str], ExperimentResult]  # (experiment, plant) to its trials
 
 
 @dataclass
@@ -39,9 +51,19 @@ def analyse_bag(path: Path, goal: float | None = None) -> Analysed:
     return Analysed(grasp, events, metrics)
 
 
+def _stats(values, scale: float = 1.0) -> tuple[float, float, int]:
+    return tables.mean_std(list(np.asarray(values, dtype=float) * scale))
+
+
 def _pm(values, scale: float = 1.0, digits: int = 1) -> str:
-    mean, std, _ = tables.mean_std(list(np.asarray(values, dtype=float) * scale))
+    mean, std, _ = _stats(values, scale)
     return f"{mean:.{digits}f} ± {std:.{digits}f}"
+
+
+def _within(values, paper: tuple[float, float], scale: float = 1e3) -> bool:
+    """The simulated mean within the paper's mean ± 2 standard deviations."""
+    mean, _, _ = _stats(values, scale)
+    return abs(mean - paper[0]) <= 2 * paper[1]
 
 
 def _figure(runs: dict[str, Analysed], path: Path, title: str, goal: float | None) -> Path:
@@ -54,15 +76,72 @@ def _figure(runs: dict[str, Analysed], path: Path, title: str, goal: float | Non
     )
 
 
+Measure = Callable[[Analysed], float]
+
+
+def _held_diameter(a: Analysed) -> float:
+    return a.metrics.held_diameter
+
+
+def _displacement(a: Analysed) -> float:
+    return abs(a.metrics.object_displacement)
+
+
+def calibration_rows(results: Results, analysed: dict[str, Analysed]) -> list[dict]:
+    """Each cell of the paper's experiment 1 and Table II beside each plant's simulation: the
+    paper's open-loop column against JTC, its tactile column against both tactile controllers
+    (the paper's controller is the authors' logic, and this one in the paper's configuration)."""
+    cells: list[tuple[str, str, str, tuple[float, float], Measure]] = []
+    e1 = PAPER["experiment1"]
+    for controller in CONTROLLERS:
+        paper = e1["baseline" if controller == "baseline" else "tactile"]
+        cells.append(("experiment1", "tape_roll", controller, paper, _held_diameter))
+    for obj, paper_row in PAPER["experiment2"].items():
+        for controller in CONTROLLERS:
+            paper = paper_row["baseline" if controller == "baseline" else "tactile"]
+            cells.append(("experiment2", obj, controller, paper, _displacement))
+    rows = []
+    for experiment, obj, controller, paper, measure in cells:
+        row = {"experiment": experiment, "object": obj, "controller": controller, "paper": paper}
+        for plant in PLANT_LABELS:
+            result = results.get((experiment, plant))
+            if result is None:
+                continue
+            values = [measure(analysed[t.name]) for t in result.select(o=obj, c=controller)]
+            if values:
+                row[plant] = (_stats(values, 1e3), _within(values, paper))
+        rows.append(row)
+    return rows
+
+
+def calibration_table(rows: list[dict]) -> str:
+    plants = [p for p in PLANT_LABELS if any(p in r for r in rows)]
+    head = "| experiment | object | controller | paper [mm] |" + "".join(
+        f" {PLANT_LABELS[p]} [mm] | within 2 sd |" for p in plants
+    )
+    lines = [head, "|" + " --- |" * (4 + 2 * len(plants))]
+    for r in rows:
+        p = r["paper"]
+        cells = [r["experiment"], r["object"], LABELS[r["controller"]], f"{p[0]:.1f} ± {p[1]:.1f}"]
+        for plant in plants:
+            if plant not in r:
+                cells += ["", ""]
+                continue
+            (mean, std, n), ok = r[plant]
+            cells += [f"{mean:.1f} ± {std:.1f} (n = {n})", "yes" if ok else "**no**"]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def experiment1_table(result: ExperimentResult, analysed: dict[str, Analysed]) -> str:
     paper = PAPER["experiment1"]
     rows = [
         "| controller | held diameter [mm] | diameter after release [mm] | paper [mm] |",
         "| --- | --- | --- | --- |",
     ]
-    for controller in ("baseline", "tactile"):
+    for controller in CONTROLLERS:
         trials = [analysed[t.name].metrics for t in result.select(controller=controller)]
-        p = paper[controller]
+        p = paper["baseline" if controller == "baseline" else "tactile"]
         rows.append(
             f"| {LABELS[controller]} | {_pm([m.held_diameter for m in trials], 1e3)} | "
             f"{_pm([m.rest_diameter for m in trials], 1e3)} | {p[0]:.1f} ± {p[1]:.1f} |"
@@ -72,25 +151,27 @@ def experiment1_table(result: ExperimentResult, analysed: dict[str, Analysed]) -
 
 def experiment2_table(result: ExperimentResult, analysed: dict[str, Analysed]) -> str:
     rows = [
-        "| object | weight | k [N/m] | JTC [mm] | tactile [mm] | paper JTC | paper tactile |"
-        " JTC: travel after 1st contact [mm] | tactile: travel after 1st contact [mm] |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+        "| object | weight | k [N/m] | "
+        + " | ".join(f"{LABELS[c]} [mm]" for c in CONTROLLERS)
+        + " | paper JTC | paper tactile | "
+        + " | ".join(f"{LABELS[c]}: travel after 1st contact [mm]" for c in CONTROLLERS)
+        + " |",
+        "|" + " --- |" * (5 + 2 * len(CONTROLLERS)),
     ]
     for name, paper in PAPER["experiment2"].items():
         trials = result.select(object=name)
         if not trials:
             continue
         obj = trials[0].run.setup.object
-        moved, travel = {}, {}
-        for controller in ("baseline", "tactile"):
+        moved, travel = [], []
+        for controller in CONTROLLERS:
             chosen = [analysed[t.name].metrics for t in trials if f"/{controller}/" in t.name]
-            moved[controller] = _pm([m.object_displacement for m in chosen], 1e3)
-            travel[controller] = _pm([m.travel_after_first_contact for m in chosen], 1e3)
+            moved.append(_pm([abs(m.object_displacement) for m in chosen], 1e3))
+            travel.append(_pm([m.travel_after_first_contact for m in chosen], 1e3))
         pj, pt = paper["baseline"], paper["tactile"]
         rows.append(
-            f"| {name} | {obj.mass * 1e3:.0f} g | {obj.stiffness:.0f} | {moved['baseline']} | "
-            f"{moved['tactile']} | {pj[0]} ± {pj[1]} | {pt[0]} ± {pt[1]} | "
-            f"{travel['baseline']} | {travel['tactile']} |"
+            f"| {name} | {obj.mass * 1e3:.0f} g | {obj.stiffness:.0f} | {' | '.join(moved)} | "
+            f"{pj[0]} ± {pj[1]} | {pt[0]} ± {pt[1]} | {' | '.join(travel)} |"
         )
     return "\n".join(rows)
 
@@ -122,94 +203,220 @@ def experiment3_table(result: ExperimentResult, analysed: dict[str, Analysed]) -
     return "\n".join(rows)
 
 
-def write_report(results: dict[str, ExperimentResult], bags: dict[str, Path], out: Path) -> Path:
+def lift_table(result: ExperimentResult) -> str:
+    """Held (the object within 5 mm of the fingers after the lift and 3 s of holding) per
+    object, controller and goal force; the slip from the simulation's object pose."""
+    rows = [
+        "| object | weight | controller | goal [N] | held | slip after 3 s [mm] |",
+        "| --- | --- | --- | --- | --- | --- |",
+    ]
+    objects = dict.fromkeys(t.name.split("/")[1] for t in result.trials)
+    for obj in objects:
+        for controller in CONTROLLERS:
+            goals = LIFT_GOALS if controller != "baseline" else (GOAL_FORCE,)
+            for goal in goals:
+                trials = result.select(o=obj, c=controller, g=f"goal{goal}")
+                if not trials:
+                    continue
+                held = sum(t.run.held for t in trials)
+                slip = [min(t.run.slip, 0.1) for t in trials]
+                mass = trials[0].run.setup.object.mass
+                goal_cell = f"{goal:.1f}" if controller != "baseline" else "— (servo limit)"
+                rows.append(
+                    f"| {obj} | {mass * 1e3:.0f} g | {LABELS[controller]} | {goal_cell} | "
+                    f"{held} of {len(trials)} | {_pm(slip, 1e3)} |"
+                )
+    return "\n".join(rows)
+
+
+def _pictures(
+    results: Results, folder: Path, out: Path, enabled: bool
+) -> tuple[list[str], str | None]:
+    """A storyboard per MuJoCo experiment (its first trial of this controller) and an
+    animation of one lift, or why there are none."""
+    if not enabled:
+        return [], "pictures not asked for (--no-pictures)"
+    from tactile_grasp_controller.simulation import pictures
+
+    why_not = pictures.renderer_available()
+    if why_not:
+        return [], why_not
+    lines = []
+    chosen = {
+        "experiment1": {"controller": "tactile"},
+        "experiment2": {"object": "tape_roll", "controller": "tactile"},
+        "experiment3": {},
+        "lift": {"object": "glass_bottle", "controller": "tactile", "goal": "goal2.0"},
+    }
+    for name, keys in chosen.items():
+        result = results.get((name, "mujoco"))
+        trials = result.select(**keys) if result else []
+        if not trials:
+            continue
+        trial = trials[0]
+        board = pictures.storyboard(trial.run, folder / f"{name}_storyboard.png")
+        lines += [f"{name}, {trial.name}:", "", f"![{name}]({board.relative_to(out)})", ""]
+        if name == "lift":
+            movie = pictures.animation(trial.run, folder / "lift.gif")
+            lines += [f"![the lift, animated]({movie.relative_to(out)})", ""]
+    return lines, None
+
+
+def _world_lines(world: World) -> list[str]:
+    return [
+        f"- placement: object surface {world.clearance * 1e3:.1f} mm from the near finger's "
+        f"open surface (experiment 2), jitter sd {world.jitter * 1e3:.1f} mm;",
+        f"- table friction per trial: normal({world.friction_mean}, {world.friction_std}), at "
+        f"least {world.friction_minimum};",
+        f"- load cells: {world.sensor_rate:.0f} Hz, latency {world.sensor_latency * 1e3:.0f} ms, "
+        f"noise sd {world.noise_std} N; servo {world.servo_stiffness:.0f} N/m, current "
+        f"protection to {world.continuous_effort} N.",
+    ]
+
+
+def write_report(
+    results: Results,
+    bags: dict[str, Path],
+    out: Path,
+    world: World,
+    pictures: bool = True,
+) -> Path:
     """Writes report.md and its figures into `out` from the trials' bags (trial name to bag
     path); returns the report's path."""
     out = Path(out)
     folder = out / "figures"
     folder.mkdir(parents=True, exist_ok=True)
+    setups = {t.name: t.run.setup for r in results.values() for t in r.trials}
     analysed = {
-        name: analyse_bag(path, GOAL_FORCE if "/baseline/" in name else None)
+        name: analyse_bag(path, setups[name].goal_force if "/tactile/" not in name else None)
         for name, path in bags.items()
     }
 
     def first(result, **keys):
         return analysed[result.select(**keys)[0].name]
 
+    plants = list(dict.fromkeys(plant for _, plant in results))
     parts = [
         "# Simulated experiments",
         "",
-        "The controller core of this repository, driven through its Python bindings, on the "
-        "simulated TIAGo gripper; the baseline follows the same closing trajectory open loop, "
-        "as the stock JointTrajectoryController does. Each row is the mean ± standard "
-        "deviation over the trials (seeds), measured from the runs' bags by "
-        "`tactile-grasp analyze`'s code; `tactile-grasp analyze bags/` gives every other "
-        "measure.",
+        "Three controllers on the simulated TIAGo gripper, each trial in the same world and "
+        "with the same seeds: the open-loop baseline (the closing trajectory alone, as the "
+        "stock JointTrajectoryController), the authors' logic as the paper describes it "
+        "(`simulation/authors_controller.py`) and this package's controller core, through "
+        "its Python bindings, in the paper's configuration (`config/tiago_gripper.yaml`). "
+        "Plants: "
+        + ", ".join(PLANT_LABELS[p] for p in plants)
+        + " (README, *The two simulated plants*). Each cell is the mean ± standard deviation "
+        "over the trials (seeds), measured from the runs' bags by `tactile-grasp analyze`'s "
+        "code; `tactile-grasp analyze bags/` gives every other measure.",
+        "",
+        "The world (`config/simulation_calibration.yaml`, fitted to the paper as "
+        "docs/simulation_calibration.md explains):",
+        "",
+        *_world_lines(world),
         "",
     ]
-    if "experiment1" in results:
-        r = results["experiment1"]
-        fig = _figure(
-            {LABELS[c]: first(r, controller=c) for c in ("baseline", "tactile")},
-            folder / "experiment1_tape_roll.png",
-            "Experiment 1: tape roll, centred",
-            GOAL_FORCE,
-        )
+    rows = calibration_rows(results, analysed)
+    if any(len(r) > 4 for r in rows):
         parts += [
-            "## Experiment 1: squeezing the tape roll",
+            "## Calibration: the paper's experiment 1 and Table II",
             "",
-            f"Nominal diameter {PAPER['experiment1']['nominal']} mm. The held diameter is "
-            "the gap between the fingertips at the end of the grasp; after release the "
-            "elastic part springs back.",
+            "The paper's open-loop column against JTC, its tactile column against both "
+            "tactile controllers. Experiment 1 is the held diameter of the tape roll (the "
+            "paper measured it after closing the gripper); experiment 2 the object's "
+            "displacement. *within 2 sd*: the simulated mean lies within the paper's mean ± 2 "
+            "of its standard deviations.",
             "",
-            experiment1_table(r, analysed),
-            "",
-            f"![experiment 1]({fig.relative_to(out)})",
+            calibration_table(rows),
             "",
         ]
-    if "experiment2" in results:
-        r = results["experiment2"]
-        fig = _figure(
-            {
-                LABELS[c]: first(r, object="tape_roll", controller=c)
-                for c in ("baseline", "tactile")
-            },
-            folder / "experiment2_tape_roll.png",
-            "Experiment 2: tape roll placed towards the left finger (paper's Fig. 4)",
-            GOAL_FORCE,
-        )
+    for plant in plants:
+        label = PLANT_LABELS[plant]
+        r = results.get(("experiment1", plant))
+        if r is not None:
+            fig = _figure(
+                {LABELS[c]: first(r, controller=c) for c in CONTROLLERS},
+                folder / f"experiment1_tape_roll_{plant}.png",
+                f"Experiment 1 ({label}): tape roll, centred",
+                GOAL_FORCE,
+            )
+            parts += [
+                f"## Experiment 1 ({label}): squeezing the tape roll",
+                "",
+                f"Nominal diameter {PAPER['experiment1']['nominal']} mm. The held diameter "
+                "is the gap between the fingertips at the end of the grasp; after release "
+                "the elastic part springs back (MuJoCo's bodies are rigid: all of it).",
+                "",
+                experiment1_table(r, analysed),
+                "",
+                f"![experiment 1, {label}]({fig.relative_to(out)})",
+                "",
+            ]
+        r = results.get(("experiment2", plant))
+        if r is not None:
+            fig = _figure(
+                {LABELS[c]: first(r, object="tape_roll", controller=c) for c in CONTROLLERS},
+                folder / f"experiment2_tape_roll_{plant}.png",
+                f"Experiment 2 ({label}): tape roll towards the left finger (paper's Fig. 4)",
+                GOAL_FORCE,
+            )
+            parts += [
+                f"## Experiment 2 ({label}): object placed towards one finger (Table II)",
+                "",
+                "Displacement of the object's centre during the grasp, in mm, and the travel "
+                "of the first finger between its contact and force closure: what a robot's "
+                "bag shows when nothing measures the object.",
+                "",
+                experiment2_table(r, analysed),
+                "",
+                f"![experiment 2, {label}]({fig.relative_to(out)})",
+                "",
+            ]
+        r = results.get(("experiment3", plant))
+        if r is not None:
+            fig = _figure(
+                {f"Ki = {ki}": first(r, ki=f"ki{ki}") for ki in KI_VALUES},
+                folder / f"experiment3_hold_{plant}.png",
+                f"Experiment 3 ({label}): HOLD, goal step at {STEP_TIME:.0f} s, pushes from "
+                f"{DISTURBANCE_WINDOW[0]:.0f} s",
+                None,
+            )
+            parts += [
+                f"## Experiment 3 ({label}): holding a force under disturbances",
+                "",
+                f"This controller in HOLD mode, goal 1 N, stepped to 2 N at {STEP_TIME:.0f} s, "
+                "then random pushes on the object. Overshoot and settling are judged on the "
+                "50 ms moving average of the measured forces, before the pushes. The baseline "
+                "has no force goal and the authors' logic holds its command once it has "
+                "succeeded, so neither has this experiment.",
+                "",
+                experiment3_table(r, analysed),
+                "",
+                f"![experiment 3, {label}]({fig.relative_to(out)})",
+                "",
+            ]
+    r = results.get(("lift", "mujoco"))
+    if r is not None:
         parts += [
-            "## Experiment 2: object placed towards one finger (Table II)",
+            "## Grasp and lift (MuJoCo)",
             "",
-            "Displacement of the object's centre during the grasp, in mm, and the travel of "
-            "the first finger between its contact and force closure: what a robot's bag shows "
-            "when nothing measures the object.",
+            "Placed as in experiment 2; 6 s after the goal the gripper rises 0.10 m at "
+            "0.1 m/s (1 m/s² ramps) and holds 3 s. Held: the point of the object that was "
+            "between the fingers stays within 5 mm of them. Slip capped at 100 mm (fallen). "
+            "The pads' friction is 1, so a grasp force f carries 2 f of weight.",
             "",
-            experiment2_table(r, analysed),
-            "",
-            f"![experiment 2]({fig.relative_to(out)})",
+            lift_table(r),
             "",
         ]
-    if "experiment3" in results:
-        r = results["experiment3"]
-        fig = _figure(
-            {f"Ki = {ki}": first(r, ki=f"ki{ki}") for ki in KI_VALUES},
-            folder / "experiment3_hold.png",
-            f"Experiment 3: HOLD, goal step at {STEP_TIME:.0f} s, pushes from "
-            f"{DISTURBANCE_WINDOW[0]:.0f} s",
-            None,
-        )
+    pictures_lines, why_not = _pictures(results, folder, out, pictures)
+    parts += ["## Pictures (MuJoCo)", ""]
+    if why_not:
+        parts += [f"Pictures skipped: {why_not}.", ""]
+    else:
         parts += [
-            "## Experiment 3: holding a force under disturbances",
+            "Approach, first contact, force closure and lift, rendered off-screen.",
             "",
-            f"HOLD mode, goal 1 N, stepped to 2 N at {STEP_TIME:.0f} s, then random pushes "
-            "on the object. Overshoot and settling are judged on the 50 ms moving average "
-            "of the measured forces, before the pushes.",
-            "",
-            experiment3_table(r, analysed),
-            "",
-            f"![experiment 3]({fig.relative_to(out)})",
-            "",
+            *pictures_lines,
         ]
     report = out / "report.md"
     report.write_text("\n".join(parts))

@@ -1,0 +1,176 @@
+"""The simulated world (config/simulation_calibration.yaml): its loader's checks, the trials it
+draws, the experiments run in parallel, and the fit of the paper's Table II it promises on the
+MuJoCo plant (a regression guard: the cells the README reports as fitted stay fitted)."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from tactile_grasp_controller.simulation import experiments, report
+from tactile_grasp_controller.simulation.objects import GLASS_BOTTLE, STYROFOAM, TAPE_ROLL
+from tactile_grasp_controller.simulation.world import FINGER_OFFSET, World, load_world
+
+from tactile_grasp_controller import resources
+
+
+def test_the_shipped_world_loads_and_feeds_both_plants_sensor_and_servo():
+    world = load_world()
+    config = world.plant_config()
+    assert config.load_cell.latency == world.sensor_latency
+    assert list(config.load_cell.noise_std) == [world.noise_std, world.noise_std]
+    assert config.load_cell.rate == world.sensor_rate
+    assert config.servo.stiffness == world.servo_stiffness
+    assert config.servo.continuous_effort == world.continuous_effort
+    # The sigma argued from Table I, not the optimistic 0.029 / 0.023 N.
+    assert 0.04 <= world.noise_std <= 0.055
+
+
+@pytest.mark.parametrize(
+    ("text", "field"),
+    [
+        ("sensor: {latency: -0.01}", "sensor.latency"),
+        ("sensor: {rate: 0}", "sensor.rate"),
+        ("sensor: {noise: 0.04}", "sensor.noise"),
+        ("servo: {stiffness: fast}", "servo.stiffness"),
+        ("placement: {clearance: .nan}", "placement.clearance"),
+        ("table_friction: {mean: 0.01}", "table_friction.mean"),
+        ("table_friction: {kinetic_ratio: 1.5}", "table_friction.kinetic_ratio"),
+        ("object_diameters: {brick: 0.05}", "object_diameters.brick"),
+        ("object_diameters: {tape_roll: 0.2}", "object_diameters.tape_roll"),
+        ("weather: {rain: 1}", "weather"),
+        ("sensor: [1, 2]", "sensor"),
+        ("- a list", "mapping"),
+        ("sensor: {latency: [", "cannot read"),
+    ],
+)
+def test_a_bad_world_file_is_refused_naming_its_field(tmp_path, text, field):
+    path = tmp_path / "world.yaml"
+    path.write_text(text + "\n")
+    with pytest.raises(ValueError, match=field.replace(".", r"\.")):
+        load_world(path)
+
+
+def test_a_missing_world_file_is_one_clear_error(tmp_path):
+    with pytest.raises(ValueError, match="cannot read the simulation calibration"):
+        load_world(tmp_path / "absent.yaml")
+
+
+def test_a_trial_draws_its_friction_and_placement_from_its_seed():
+    world = World(friction_mean=0.3, friction_std=0.1, friction_minimum=0.2, jitter=0.001)
+    a, b = world.object(TAPE_ROLL, 3), world.object(TAPE_ROLL, 3)
+    assert a == b
+    frictions = [world.object(TAPE_ROLL, s).static_friction for s in range(1, 200)]
+    assert min(frictions) == pytest.approx(0.2)  # the floor holds
+    assert np.mean(frictions) == pytest.approx(0.3, abs=0.03)
+    assert world.object(TAPE_ROLL, 3).kinetic_friction == pytest.approx(
+        world.kinetic_ratio * a.static_friction
+    )
+    errors = [world.placement_error(s) for s in range(1, 400)]
+    assert np.std(errors) == pytest.approx(0.001, rel=0.15)
+
+
+def test_experiment_two_places_each_object_its_clearance_from_the_open_finger():
+    world = dataclasses.replace(load_world(), jitter=0.0)
+    q_open = experiments.Q_OPEN
+    for base in (STYROFOAM, TAPE_ROLL, GLASS_BOTTLE):
+        obj = world.object(base, 1)
+        offset = world.offset(obj, q_open, 1)
+        # The object's left surface stands `clearance` short of the left finger's surface.
+        assert q_open + FINGER_OFFSET - (offset + obj.diameter / 2) == pytest.approx(
+            world.clearance
+        )
+    assert world.object(GLASS_BOTTLE, 1).diameter == dict(world.object_diameters)["glass_bottle"]
+    assert world.object(TAPE_ROLL, 1).diameter == TAPE_ROLL.diameter  # the paper's 51 mm
+
+
+def test_trials_run_in_parallel_give_the_serial_result():
+    serial = experiments.run_experiment("experiment1", trials=1, jobs=1)
+    parallel = experiments.run_experiment("experiment1", trials=1, jobs=2)
+    assert [t.name for t in serial.trials] == [t.name for t in parallel.trials]
+    for a, b in zip(serial.trials, parallel.trials, strict=True):
+        assert np.array_equal(a.run.measured_force, b.run.measured_force)
+        assert np.array_equal(a.run.command, b.run.command)
+        assert b.run.setup.controller == a.run.setup.controller
+
+
+def test_bad_experiment_options_are_refused():
+    with pytest.raises(ValueError, match="jobs must be at least 1"):
+        experiments.run_experiment("experiment1", trials=1, jobs=0)
+    with pytest.raises(ValueError, match="plant 'gazebo'"):
+        experiments.run_experiment("experiment1", trials=1, plant="gazebo")
+    assert experiments.count_trials("lift", 3, "line") == 0  # the 1-D plant has no height
+
+
+@pytest.fixture(scope="module")
+def calibration_runs(tmp_path_factory):
+    """Experiments 1 and 2 on the MuJoCo plant with the paper's three trials, their bags and
+    the analysis of the report."""
+    from tactile_grasp_controller.simulation.bag_writer import write_bag
+
+    world = load_world()
+    results, bags = {}, {}
+    folder = tmp_path_factory.mktemp("bags")
+    for name in ("experiment1", "experiment2"):
+        result = experiments.run_experiment(name, 3, plant="mujoco", world=world, jobs=2)
+        results[(name, "mujoco")] = result
+        for t in result.trials:
+            bags[t.name] = write_bag(t.run, folder / f"{t.name.replace('/', '_')}.bag")
+    setups = {t.name: t.run.setup for r in results.values() for t in r.trials}
+    analysed = {
+        n: report.analyse_bag(p, setups[n].goal_force if "/tactile/" not in n else None)
+        for n, p in bags.items()
+    }
+    return results, analysed
+
+
+def test_the_mujoco_world_reproduces_table_two_and_experiment_one(calibration_runs):
+    """Every cell of the paper's configuration and of the open-loop baseline within the
+    paper's mean +- 2 standard deviations (the claim of docs/simulation_calibration.md)."""
+    rows = report.calibration_rows(*calibration_runs)
+    checked = [r for r in rows if r["controller"] in ("baseline", "tactile")]
+    assert len(checked) == 8
+    for row in checked:
+        (mean, _, n), within = row["mujoco"]
+        assert n == 3
+        assert within, (row["experiment"], row["object"], row["controller"], mean, row["paper"])
+
+
+def test_the_tactile_controllers_move_the_felt_objects_far_less_than_jtc(calibration_runs):
+    results, _ = calibration_runs
+    result = results[("experiment2", "mujoco")]
+
+    def moved(obj, controller):
+        return np.mean([abs(t.run.displacement) for t in result.select(o=obj, c=controller)])
+
+    assert moved("glass_bottle", "tactile") < 0.3 * moved("glass_bottle", "baseline")
+    assert moved("glass_bottle", "authors") < 0.3 * moved("glass_bottle", "baseline")
+    # The styrofoam is too light to be felt: every controller pushes it alike.
+    for controller in ("authors", "tactile"):
+        assert moved("styrofoam", controller) == pytest.approx(
+            moved("styrofoam", "baseline"), rel=0.15
+        )
+
+
+def test_the_calibration_table_marks_a_cell_outside_the_paper(calibration_runs):
+    results, analysed = calibration_runs
+    rows = report.calibration_rows(results, analysed)
+    table = report.calibration_table(rows)
+    assert table.count("\n") == len(rows) + 1
+    assert "| experiment2 | glass_bottle | this controller | 1.6 ± 0.5 |" in table
+    # A cell that does not fit is shown as such: the paper's numbers moved by 10 sigma.
+    far = {**experiments.PAPER["experiment2"]["glass_bottle"], "baseline": (30.0, 0.1)}
+    original = experiments.PAPER["experiment2"]["glass_bottle"]
+    experiments.PAPER["experiment2"]["glass_bottle"] = far
+    try:
+        moved_rows = report.calibration_rows(results, analysed)
+    finally:
+        experiments.PAPER["experiment2"]["glass_bottle"] = original
+    bottle_jtc = [
+        r for r in moved_rows if r["object"] == "glass_bottle" and r["controller"] == "baseline"
+    ]
+    assert bottle_jtc[0]["mujoco"][1] is False
+    assert "**no**" in report.calibration_table(moved_rows)
+
+
+def test_the_world_file_is_the_packages(tmp_path):
+    assert resources.simulation_calibration().is_file()
