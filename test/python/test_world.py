@@ -105,16 +105,13 @@ def test_bad_experiment_options_are_refused():
 def calibration_runs(tmp_path_factory):
     """Experiments 1 and 2 on the MuJoCo plant with the paper's three trials, their bags and
     the analysis of the report."""
-    from tactile_grasp_controller.simulation.bag_writer import write_bag
-
     world = load_world()
     results, bags = {}, {}
     folder = tmp_path_factory.mktemp("bags")
     for name in ("experiment1", "experiment2"):
-        result = experiments.run_experiment(name, 3, plant="mujoco", world=world, jobs=2)
+        result = experiments.run_experiment(name, 3, None, "mujoco", world, jobs=2, bags=folder)
         results[(name, "mujoco")] = result
-        for t in result.trials:
-            bags[t.name] = write_bag(t.run, folder / f"{t.name.replace('/', '_')}.bag")
+        bags.update({t.name: t.bag for t in result.trials})
     setups = {t.name: t.run.setup for r in results.values() for t in r.trials}
     analysed = {
         n: report.analyse_bag(p, setups[n].goal_force if "/tactile/" not in n else None)
@@ -174,3 +171,27 @@ def test_the_calibration_table_marks_a_cell_outside_the_paper(calibration_runs):
 
 def test_the_world_file_is_the_packages(tmp_path):
     assert resources.simulation_calibration().is_file()
+
+
+def test_the_figures_show_the_median_trial(calibration_runs):
+    results, _ = calibration_runs
+    result = results[("experiment2", "mujoco")]
+    seed = report.typical_seed(result, "tape_roll")
+    moved = sorted(abs(t.run.displacement) for t in result.select(o="tape_roll", c="tactile"))
+    [chosen] = result.select(o="tape_roll", c="tactile", s=seed)
+    assert abs(chosen.run.displacement) == moved[1]
+
+
+def test_a_sweep_variant_names_its_fields(repo_root):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("sweep", repo_root / "tools" / "sweep_world.py")
+    sweep = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(sweep)
+    world = sweep.variant(load_world(), "sensor_latency=0.05,noise_std=0.04")
+    assert (world.sensor_latency, world.noise_std) == (0.05, 0.04)
+    assert sweep.variant(load_world(), "") == load_world()
+    with pytest.raises(ValueError, match="not a World field"):
+        sweep.variant(load_world(), "latency=0.05")
+    with pytest.raises(ValueError, match=r"sensor\.latency"):
+        sweep.variant(load_world(), "sensor_latency=-1")

@@ -27,20 +27,18 @@ def _simulate_experiments(args, names: list[str]) -> Path:
         raise ValueError(f"{', '.join(names)}: nothing to run on the {args.plant} plant")
     total = sum(experiments.count_trials(n, args.trials, p, world) for n, p in work)
     results = {}
-    with tqdm(total=total, desc="simulated grasps", unit="grasp", file=sys.stderr) as bar:
-        for name, plant in work:
-            bar.set_postfix_str(f"{name} ({plant})")
-            results[(name, plant)] = experiments.run_experiment(
-                name, args.trials, lambda _: bar.update(1), plant, world, args.jobs
-            )
     # The report is measured from the bags, as a robot's recordings would be; without
     # --no-bags they stay in out/bags for `tactile-grasp analyze`.
     with tempfile.TemporaryDirectory() as scratch:
         folder = args.out / "bags" if not args.no_bags else Path(scratch)
-        paths = {}
-        trials_all = [t for r in results.values() for t in r.trials]
-        for trial in tqdm(trials_all, desc="writing bags", unit="bag", file=sys.stderr):
-            paths[trial.name] = write_bag(trial.run, folder / f"{trial.name.replace('/', '_')}.bag")
+        folder.mkdir(parents=True, exist_ok=True)
+        with tqdm(total=total, desc="simulated grasps", unit="grasp", file=sys.stderr) as bar:
+            for name, plant in work:
+                bar.set_postfix_str(f"{name} ({plant})")
+                results[(name, plant)] = experiments.run_experiment(
+                    name, args.trials, lambda _: bar.update(1), plant, world, args.jobs, folder
+                )
+        paths = {t.name: t.bag for r in results.values() for t in r.trials}
         return report.write_report(results, paths, args.out, world, not args.no_pictures)
 
 

@@ -265,6 +265,12 @@ PYBIND11_MODULE(_core, m) {
       .def("limit_velocity", &FingerServo::limitVelocity, py::arg("v"))
       .def_property_readonly("last_effort", &FingerServo::lastEffort)
       .def_property_readonly("effort_limit", &FingerServo::effortLimit);
+  py::enum_<LoadCellFault>(m, "LoadCellFault")
+      .value("NONE", LoadCellFault::kNone)
+      .value("STALE", LoadCellFault::kStale)
+      .value("STUCK", LoadCellFault::kStuck)
+      .value("NAN", LoadCellFault::kNan)
+      .value("BIAS", LoadCellFault::kBias);
   py::class_<LoadCells>(m, "LoadCells")
       .def(py::init<const LoadCellConfig&, std::uint32_t>(), py::arg("config"), py::arg("seed"))
       .def(
@@ -273,7 +279,10 @@ PYBIND11_MODULE(_core, m) {
             cells.update(time, slack, {left, right});
           },
           py::arg("time"), py::arg("slack"), py::arg("left"), py::arg("right"))
-      .def("sample", &LoadCells::sample, py::arg("sensor"));
+      .def("sample", &LoadCells::sample, py::arg("sensor"))
+      .def("set_fault", &LoadCells::setFault, py::arg("sensor"), py::arg("fault"),
+           py::arg("value") = 0.0)
+      .def("fault", &LoadCells::fault, py::arg("sensor"));
   py::class_<ObjectConfig>(m, "ObjectConfig")
       .def(py::init<>())
       .def_readwrite("mass", &ObjectConfig::mass)
@@ -309,6 +318,8 @@ PYBIND11_MODULE(_core, m) {
       .def("effort_limit", &GripperPlant::effortLimit, py::arg("finger"))
       .def("contact_force", &GripperPlant::contactForce, py::arg("finger"))
       .def("sample", &GripperPlant::sample, py::arg("finger"))
+      .def("set_sensor_fault", &GripperPlant::setSensorFault, py::arg("finger"), py::arg("fault"),
+           py::arg("value") = 0.0)
       .def_property_readonly("object_position", &GripperPlant::objectPosition)
       .def_property_readonly("object_displacement", &GripperPlant::objectDisplacement)
       .def_property_readonly("plastic_deformation", &GripperPlant::plasticDeformation)

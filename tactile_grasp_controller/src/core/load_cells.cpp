@@ -1,6 +1,9 @@
 #include "tactile_grasp_controller/core/load_cells.h"
 
 #include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace tactile_grasp_controller::core {
 
@@ -23,13 +26,44 @@ void LoadCells::update(double time, double slack, const std::array<double, 2>& f
     int kept = 0;
     for (int i = 0; i < pending_count_[f]; ++i) {
       if (pending_[f][i].available_at <= time + 1e-12) {
-        published_[f] = pending_[f][i].sample;
+        deliver(f, pending_[f][i].sample);
       } else {
         pending_[f][kept++] = pending_[f][i];
       }
     }
     pending_count_[f] = kept;
   }
+}
+
+void LoadCells::deliver(int sensor, const TactileSample& sample) {
+  auto& out = published_[sensor];
+  switch (fault_[sensor]) {
+    case LoadCellFault::kStale:
+      return;  // lost on the way
+    case LoadCellFault::kStuck:
+      out.stamp = sample.stamp;
+      return;
+    case LoadCellFault::kNan:
+      out = {std::numeric_limits<double>::quiet_NaN(), sample.stamp};
+      return;
+    case LoadCellFault::kBias:
+      out = {sample.force + fault_value_[sensor], sample.stamp};
+      return;
+    case LoadCellFault::kNone:
+      out = sample;
+      return;
+  }
+}
+
+void LoadCells::setFault(int sensor, LoadCellFault fault, double value) {
+  if (sensor < 0 || sensor > 1) {
+    throw std::out_of_range("load cell " + std::to_string(sensor) + ": 0 (left) or 1 (right)");
+  }
+  if (fault == LoadCellFault::kBias && !std::isfinite(value)) {
+    throw std::invalid_argument("load cell bias fault: a finite value in N expected");
+  }
+  fault_[sensor] = fault;
+  fault_value_[sensor] = fault == LoadCellFault::kBias ? value : 0.0;
 }
 
 }  // namespace tactile_grasp_controller::core

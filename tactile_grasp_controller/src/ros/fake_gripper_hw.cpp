@@ -1,7 +1,5 @@
 #include "tactile_grasp_controller/ros/fake_gripper_hw.h"
 
-#include <limits>
-
 namespace tactile_grasp_controller::ros_glue {
 
 FakeGripperHW::FakeGripperHW(const core::PlantConfig& config, double q0, double clock_origin)
@@ -28,10 +26,8 @@ void FakeGripperHW::read() {
     position_[f] = plant_->position(f);
     velocity_[f] = plant_->velocity(f);
     effort_[f] = plant_->effort(f);
-    if (fault_[f] == SensorFault::kStale) continue;  // the last value and stamp stay
-    const auto& sample = plant_->sample(f);
-    tactile_force_[f] = fault_[f] == SensorFault::kNan ? std::numeric_limits<double>::quiet_NaN()
-                                                       : sample.force + bias_[f];
+    const auto& sample = plant_->sample(f);  // faults applied by the plant's load cells
+    tactile_force_[f] = sample.force;
     // A negative stamp means "never sampled" to the controller; keep that meaning.
     tactile_stamp_[f] = sample.stamp < 0.0 ? -1.0 : clock_origin_ + sample.stamp;
   }
@@ -47,6 +43,7 @@ void FakeGripperHW::placeObject(const core::ObjectConfig& object, bool present,
   // Throws InvalidPlantConfig, leaving the current plant untouched.
   auto plant =
       std::make_unique<core::GripperPlant>(config, plant_->position(0), plant_->position(1));
+  for (int f = 0; f < 2; ++f) plant->setSensorFault(f, fault_[f], fault_value_[f]);
   plant_ = std::move(plant);
   config_ = config;
   clock_origin_ = clock_origin;
@@ -54,8 +51,9 @@ void FakeGripperHW::placeObject(const core::ObjectConfig& object, bool present,
 }
 
 void FakeGripperHW::setFault(int sensor, SensorFault fault, double bias) {
+  plant_->setSensorFault(sensor, fault, bias);  // throws on a bad sensor or bias
   fault_[sensor] = fault;
-  bias_[sensor] = fault == SensorFault::kBias ? bias : 0.0;
+  fault_value_[sensor] = fault == SensorFault::kBias ? bias : 0.0;
 }
 
 }  // namespace tactile_grasp_controller::ros_glue

@@ -72,6 +72,10 @@ class GripperPlant {
   double effortLimit(int finger) const { return servos_[finger].effortLimit(); }  // N
   double contactForce(int finger) const { return contact_force_[finger]; }        // N, true
   const TactileSample& sample(int finger) const { return load_cells_.sample(finger); }
+  // A fault of the load cell's chain (LoadCells::setFault, same errors).
+  void setSensorFault(int finger, LoadCellFault fault, double value = 0.0) {
+    load_cells_.setFault(finger, fault, value);
+  }
 
   double objectPosition() const { return object_y_; }  // m, centre along y
   double objectDisplacement() const { return object_y_ - config_.object.offset; }

@@ -1,6 +1,6 @@
 // The two fingertip load cells as the driver publishes them, shared by both plants: sampled at
-// `rate`, available `latency` later, with Gaussian noise, a residual bias and quantisation.
-// Allocates nothing after construction.
+// `rate`, available `latency` later, with Gaussian noise, a residual bias, quantisation and
+// injected faults. Allocates nothing after construction.
 #pragma once
 
 #include <array>
@@ -21,6 +21,12 @@ struct LoadCellConfig {
   double quantum = 0.001;                      // N, resolution of the published value (0: none)
 };
 
+// What a broken sensor chain does to a cell's published samples, from the next sample on:
+// kStale publishes nothing (the last value and stamp stay: a dropout, an unplugged cable),
+// kStuck keeps the last value with new stamps (a frozen ADC), kNan publishes NaN, kBias adds
+// `value` N (a zero jump).
+enum class LoadCellFault { kNone, kStale, kStuck, kNan, kBias };
+
 class LoadCells {
  public:
   LoadCells(const LoadCellConfig& config, std::uint32_t seed);
@@ -30,6 +36,11 @@ class LoadCells {
   void update(double time, double slack, const std::array<double, 2>& forces);
 
   const TactileSample& sample(int sensor) const { return published_[sensor]; }
+
+  // Throws std::out_of_range for a sensor other than 0 or 1, std::invalid_argument for a
+  // non-finite bias.
+  void setFault(int sensor, LoadCellFault fault, double value = 0.0);
+  LoadCellFault fault(int sensor) const { return fault_.at(sensor); }
 
  private:
   struct Pending {
@@ -42,6 +53,10 @@ class LoadCells {
   std::array<TactileSample, 2> published_{};
   std::array<std::array<Pending, 64>, 2> pending_{};
   std::array<int, 2> pending_count_{0, 0};
+  std::array<LoadCellFault, 2> fault_{LoadCellFault::kNone, LoadCellFault::kNone};
+  std::array<double, 2> fault_value_{0.0, 0.0};
+
+  void deliver(int sensor, const TactileSample& sample);
   std::mt19937 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
 };

@@ -18,8 +18,8 @@
 
 namespace tactile_grasp_controller::ros_glue {
 
-// What a broken sensor chain does: no new samples, NaN, or a bias jump of `value` N.
-enum class SensorFault { kNone, kStale, kNan, kBias };
+// What a broken sensor chain does (the plants' own load-cell faults, one implementation).
+using SensorFault = core::LoadCellFault;
 
 class FakeGripperHW : public hardware_interface::RobotHW {
  public:
@@ -58,8 +58,9 @@ class FakeGripperHW : public hardware_interface::RobotHW {
   TactileSensorInterface tactile_interface_;
   std::array<double, 2> position_{}, velocity_{}, effort_{}, command_{};
   std::array<double, 2> tactile_force_{}, tactile_stamp_{};
+  // Kept to be given to a new plant (placeObject).
   std::array<SensorFault, 2> fault_{SensorFault::kNone, SensorFault::kNone};
-  std::array<double, 2> bias_{};
+  std::array<double, 2> fault_value_{};
 };
 
 }  // namespace tactile_grasp_controller::ros_glue

@@ -8,9 +8,11 @@ import os
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
+from tactile_grasp_controller.simulation.bag_writer import write_bag
 from tactile_grasp_controller.simulation.grasp import PLANTS, GraspRun, GraspSetup, run_grasp
 from tactile_grasp_controller.simulation.objects import (
     GLASS_BOTTLE,
@@ -28,8 +30,8 @@ STEP_TIME = 8.0  # s, experiment 3's goal step 1 N -> 2 N
 DISTURBANCE_WINDOW = (14.0, 22.0)  # s
 EXPERIMENT3_DURATION = 30.0  # s
 LIFT_GOALS = (0.5, 1.0, 2.0)  # N, the lift experiment's grasp forces
-LIFT_START = 6.0  # s, the gripper rises 0.10 m from then and holds 3 s
-LIFT_DURATION = 10.2  # s
+LIFT_START = 4.0  # s, the gripper rises 0.10 m from then (in 1.1 s) and holds 3 s
+LIFT_DURATION = 8.2  # s
 Q_OPEN = GraspSetup.q_open
 
 # What the paper reports, for the report's side-by-side tables.
@@ -49,6 +51,11 @@ Progress = Callable[[str], None]
 class Trial:
     name: str  # e.g. "mujoco/tape_roll/tactile/seed2"
     run: GraspRun
+    bag: Path | None = None  # its recording, when the experiment was asked to write bags
+
+
+def bag_path(folder: Path, trial_name: str) -> Path:
+    return Path(folder) / f"{trial_name.replace('/', '_')}.bag"
 
 
 @dataclass
@@ -62,7 +69,7 @@ class ExperimentResult:
         return [t for t in self.trials if all(f"/{v}/" in f"/{t.name}/" for v in keys.values())]
 
 
-def _setup(world: World, plant: str, obj: ObjectSpec, controller: str, seed: int, **kw):
+def trial_setup(world: World, plant: str, obj: ObjectSpec, controller: str, seed: int, **kw):
     """A trial of `obj` in the world drawn for `seed`; `centred` places it between the fingers
     (experiments 1 and 3), else `clearance` from the left finger (experiment 2)."""
     trial_object = world.object(obj, seed)
@@ -85,7 +92,7 @@ def experiment1_setups(trials: int, plant: str, world: World):
         for seed in range(1, trials + 1):
             yield (
                 f"tape_roll/{controller}/seed{seed}",
-                _setup(
+                trial_setup(
                     world,
                     plant,
                     TAPE_ROLL,
@@ -105,7 +112,7 @@ def experiment2_setups(trials: int, plant: str, world: World):
             for seed in range(1, trials + 1):
                 yield (
                     f"{obj.name}/{controller}/seed{seed}",
-                    _setup(
+                    trial_setup(
                         world,
                         plant,
                         obj,
@@ -138,7 +145,7 @@ def experiment3_setups(trials: int, plant: str, world: World):
         for seed in range(1, trials + 1):
             yield (
                 f"tape_roll/ki{ki}/seed{seed}",
-                _setup(
+                trial_setup(
                     world,
                     plant,
                     TAPE_ROLL,
@@ -166,7 +173,7 @@ def lift_setups(trials: int, plant: str, world: World):
                 for seed in range(1, trials + 1):
                     yield (
                         f"{obj.name}/{controller}/goal{goal}/seed{seed}",
-                        _setup(
+                        trial_setup(
                             world,
                             plant,
                             obj,
@@ -197,13 +204,21 @@ def _setups(name: str, trials: int, plant: str, world: World) -> list[tuple[str,
     return list(EXPERIMENTS[name](trials, plant, world))
 
 
-def _run_trial(name: str, trials: int, plant: str, world: World, index: int) -> GraspRun:
-    """One trial in a worker process: the setup is made again there (the core's configuration
-    objects do not pickle), and the run comes back without it."""
-    _, setup = _setups(name, trials, plant, world)[index]
+def _record(run: GraspRun, trial_name: str, bags: Path | None) -> Path | None:
+    if bags is None:
+        return None
+    return write_bag(run, bag_path(bags, trial_name))
+
+
+def _run_trial(name, trials, plant, world, index, bags) -> tuple[GraspRun, Path | None]:
+    """One trial in a worker process, its bag written there too: the setup is made again
+    there (the core's configuration objects do not pickle), and the run comes back without
+    it."""
+    trial_name, setup = _setups(name, trials, plant, world)[index]
     run = run_grasp(setup)
+    bag = _record(run, f"{plant}/{trial_name}", bags)
     run.setup = None
-    return run
+    return run, bag
 
 
 def default_jobs() -> int:
@@ -217,26 +232,31 @@ def run_experiment(
     plant: str = "line",
     world: World | None = None,
     jobs: int = 1,
+    bags: Path | None = None,
 ) -> ExperimentResult:
     """Runs every trial of `name` on `plant` in `world` (default: the calibrated one), in
-    `jobs` processes; the result is the same for any `jobs`."""
+    `jobs` processes, and writes each one's bag into the folder `bags` (none: no bags); the
+    result is the same for any `jobs`."""
     if jobs < 1:
         raise ValueError(f"jobs must be at least 1, got {jobs}")
     world = world if world is not None else load_world()
     setups = _setups(name, trials, plant, world)
     result = ExperimentResult(name, plant)
     if jobs <= 1 or len(setups) <= 1:
-        runs: Iterator[GraspRun] = (run_grasp(setup) for _, setup in setups)
+
+        def serial(trial_name, setup):
+            run = run_grasp(setup)
+            return run, _record(run, f"{plant}/{trial_name}", bags)
+
+        runs: Iterator = (serial(*s) for s in setups)
     else:
         pool = ProcessPoolExecutor(min(jobs, len(setups)))
-        runs = pool.map(
-            _run_trial,
-            *zip(*[(name, trials, plant, world, i) for i in range(len(setups))], strict=True),
-        )
+        arguments = [(name, trials, plant, world, i, bags) for i in range(len(setups))]
+        runs = pool.map(_run_trial, *zip(*arguments, strict=True))
     try:
-        for (trial_name, setup), run in zip(setups, runs, strict=True):
+        for (trial_name, setup), (run, bag) in zip(setups, runs, strict=True):
             run.setup = setup
-            result.trials.append(Trial(f"{plant}/{trial_name}", run))
+            result.trials.append(Trial(f"{plant}/{trial_name}", run, bag))
             if progress:
                 progress(trial_name)
     finally:

@@ -15,6 +15,13 @@ from tactile_grasp_controller.simulation.authors_controller import (
 from tactile_grasp_controller.simulation.objects import ObjectSpec
 
 CONTROL_DT = 0.001  # s, the 1 kHz loop of ros_control
+# The load-cell faults a setup can inject (sensor_faults), the shared pipeline's.
+SENSOR_FAULTS = {
+    "stale": _core.LoadCellFault.STALE,
+    "stuck": _core.LoadCellFault.STUCK,
+    "nan": _core.LoadCellFault.NAN,
+    "bias": _core.LoadCellFault.BIAS,
+}
 CONTROLLERS = ("tactile", "baseline", "authors")
 PLANTS = ("line", "mujoco")  # the 1-D plant of the core, the MuJoCo scene
 
@@ -39,6 +46,9 @@ class GraspSetup:
     seed: int = 1
     goal_schedule: list[tuple[float, float]] = field(default_factory=list)  # (time, goal)
     disturbances: list[tuple[float, float, float]] = field(default_factory=list)  # (t0, t1, N)
+    # Load-cell faults: (t0, t1, sensor 0 left | 1 right, kind of SENSOR_FAULTS, value: N of a
+    # bias), active in [t0, t1).
+    sensor_faults: list[tuple[float, float, int, str, float]] = field(default_factory=list)
     plant: _core.PlantConfig | None = None  # None: defaults with the object and seed
     plant_kind: str = "line"  # "line" or "mujoco"
     # Grasp and lift (MuJoCo plant): from lift_start the gripper rises lift_height at
@@ -58,6 +68,16 @@ class GraspSetup:
         for name in ("duration", "close_time"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0 s")
+        for i, fault in enumerate(self.sensor_faults):
+            if len(fault) != 5:
+                raise ValueError(f"sensor_faults[{i}]: (t0, t1, sensor, kind, value)")
+            t0, t1, sensor, kind, value = fault
+            if sensor not in (0, 1):
+                raise ValueError(f"sensor_faults[{i}]: sensor {sensor!r} is not 0 or 1")
+            if kind not in SENSOR_FAULTS:
+                raise ValueError(f"sensor_faults[{i}]: kind {kind!r}, one of {list(SENSOR_FAULTS)}")
+            if not (np.isfinite(value) and 0 <= t0 < t1):
+                raise ValueError(f"sensor_faults[{i}]: 0 <= t0 < t1 and a finite value")
         if self.lift_start is not None:
             if self.plant_kind != "mujoco":
                 raise ValueError("a lift needs the MuJoCo plant (the 1-D plant has no height)")
@@ -215,6 +235,15 @@ def _value_at(schedule: list[tuple[float, float]], t: float, default: float) -> 
     return value
 
 
+def _active_fault(faults, sensor: int, t: float) -> tuple[str, float]:
+    """The (kind, value) of the last listed fault of `sensor` active at t, else none."""
+    active = ("none", 0.0)
+    for t0, t1, s, kind, value in faults:
+        if s == sensor and t0 <= t < t1:
+            active = (kind, value)
+    return active
+
+
 def run_grasp(setup: GraspSetup) -> GraspRun:
     """Runs the grasp; deterministic for a given setup (seeded noise, synthetic time)."""
     setup.validate()
@@ -267,6 +296,7 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
     scene_qpos = np.zeros((n, plant.model.nq)) if mujoco_scene else None
     time = np.arange(n) * CONTROL_DT
     current_goal = setup.goal_force
+    faults = [("none", 0.0), ("none", 0.0)]
 
     for i in range(n):
         t = time[i]
@@ -274,6 +304,12 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
         traj = trajectory_at(t, setup)
         push = sum(f for t0, t1, f in setup.disturbances if t0 <= t < t1)
         plant.set_external_force(push)
+        for f in range(2):
+            fault = _active_fault(setup.sensor_faults, f, t)
+            if fault != faults[f]:
+                kind, value = fault
+                plant.set_sensor_fault(f, SENSOR_FAULTS.get(kind, _core.LoadCellFault.NONE), value)
+                faults[f] = fault
         if lifting:
             plant.set_lift(lift_at(t + CONTROL_DT, setup))  # where it is at the cycle's end
         samples = [plant.sample(0), plant.sample(1)]

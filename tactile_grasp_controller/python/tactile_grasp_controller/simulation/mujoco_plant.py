@@ -114,6 +114,10 @@ class MujocoGripperPlant:
     def sample(self, finger: int):
         return self.load_cells.sample(finger)
 
+    def set_sensor_fault(self, finger: int, fault, value: float = 0.0) -> None:
+        """A fault of the load cell's chain (`_core.LoadCellFault`), as on the 1-D plant."""
+        self.load_cells.set_fault(finger, fault, value)
+
     def set_lift(self, height: float) -> None:
         """The gripper is to be `height` m above where it started by the end of the next
         step(); it moves there at a constant speed, as a prescribed motion."""

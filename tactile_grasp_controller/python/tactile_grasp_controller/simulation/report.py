@@ -21,6 +21,7 @@ from tactile_grasp_controller.simulation.experiments import (
     GOAL_FORCE,
     KI_VALUES,
     LIFT_GOALS,
+    LIFT_START,
     PAPER,
     STEP_TIME,
     ExperimentResult,
@@ -77,6 +78,13 @@ def _figure(runs: dict[str, Analysed], path: Path, title: str, goal: float | Non
 
 
 Measure = Callable[[Analysed], float]
+
+
+def typical_seed(result: ExperimentResult, obj: str, controller: str = "tactile") -> str:
+    """The seed ("seedN") whose trial of `controller` moved `obj` the median distance: the
+    figures show a typical trial, not whichever came first."""
+    trials = sorted(result.select(o=obj, c=controller), key=lambda t: abs(t.run.displacement))
+    return trials[(len(trials) - 1) // 2].name.rsplit("/", 1)[1]
 
 
 def _held_diameter(a: Analysed) -> float:
@@ -244,12 +252,14 @@ def _pictures(
     lines = []
     chosen = {
         "experiment1": {"controller": "tactile"},
-        "experiment2": {"object": "tape_roll", "controller": "tactile"},
+        "experiment2": {"object": "tape_roll", "controller": "tactile", "seed": "median"},
         "experiment3": {},
         "lift": {"object": "glass_bottle", "controller": "tactile", "goal": "goal2.0"},
     }
     for name, keys in chosen.items():
         result = results.get((name, "mujoco"))
+        if result and keys.get("seed") == "median":
+            keys = {**keys, "seed": typical_seed(result, keys["object"])}
         trials = result.select(**keys) if result else []
         if not trials:
             continue
@@ -354,10 +364,12 @@ def write_report(
             ]
         r = results.get(("experiment2", plant))
         if r is not None:
+            seed = typical_seed(r, "tape_roll")
             fig = _figure(
-                {LABELS[c]: first(r, object="tape_roll", controller=c) for c in CONTROLLERS},
+                {LABELS[c]: first(r, o="tape_roll", c=c, s=seed) for c in CONTROLLERS},
                 folder / f"experiment2_tape_roll_{plant}.png",
-                f"Experiment 2 ({label}): tape roll towards the left finger (paper's Fig. 4)",
+                f"Experiment 2 ({label}): tape roll towards the left finger, {seed} (the "
+                "median of this controller's trials; paper's Fig. 4)",
                 GOAL_FORCE,
             )
             parts += [
@@ -400,7 +412,8 @@ def write_report(
         parts += [
             "## Grasp and lift (MuJoCo)",
             "",
-            "Placed as in experiment 2; 6 s after the goal the gripper rises 0.10 m at "
+            f"Placed as in experiment 2; {LIFT_START:.0f} s after the goal the gripper rises "
+            "0.10 m at "
             "0.1 m/s (1 m/s² ramps) and holds 3 s. Held: the point of the object that was "
             "between the fingers stays within 5 mm of them. Slip capped at 100 mm (fallen). "
             "The pads' friction is 1, so a grasp force f carries 2 f of weight.",
