@@ -4,11 +4,12 @@ controller core: a stale or NaN cell freezes its finger's chain at its last comm
 
 import numpy as np
 import pytest
-from tactile_grasp_controller import _core
 from tactile_grasp_controller.simulation.grasp import GraspSetup, run_grasp
-from tactile_grasp_controller.simulation.mujoco_plant import MujocoGripperPlant
 from tactile_grasp_controller.simulation.mujoco_model import SceneSpec
+from tactile_grasp_controller.simulation.mujoco_plant import MujocoGripperPlant
 from tactile_grasp_controller.simulation.objects import TAPE_ROLL
+
+from tactile_grasp_controller import _core
 
 FAULT = (4.0, 5.0)  # s, in phase III: the grasp has settled on its 2 N by then
 
