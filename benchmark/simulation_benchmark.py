@@ -1,5 +1,6 @@
 """Speed and memory of the Python side of the simulation: one 10 s grasp driven through the
-bindings, and writing its bag. Prints medians over repetitions and the peak RSS."""
+bindings on each plant (the 1-D plant, the MuJoCo plant), and writing its bag. Prints medians
+over repetitions and the peak RSS."""
 
 from __future__ import annotations
 
@@ -29,6 +30,8 @@ def median_seconds(action) -> float:
 def main() -> None:
     setup = GraspSetup(TAPE_ROLL, offset=0.012, duration=DURATION)
     grasp = median_seconds(lambda: run_grasp(setup))
+    mujoco_setup = GraspSetup(TAPE_ROLL, offset=0.012, duration=DURATION, plant_kind="mujoco")
+    mujoco_grasp = median_seconds(lambda: run_grasp(mujoco_setup))
     run = run_grasp(setup)
     with tempfile.TemporaryDirectory() as folder:
         bag = median_seconds(lambda: write_bag(run, Path(folder) / "grasp.bag"))
@@ -36,6 +39,10 @@ def main() -> None:
     print(
         f"simulated grasp, {DURATION:.0f} s through the bindings: {grasp * 1e3:.0f} ms "
         f"median ({DURATION / grasp:.0f}x real time)"
+    )
+    print(
+        f"the same on the MuJoCo plant: {mujoco_grasp * 1e3:.0f} ms median "
+        f"({DURATION / mujoco_grasp:.1f}x real time)"
     )
     print(f"writing its bag: {bag * 1e3:.0f} ms median")
     print(f"peak resident memory: {peak_mb:.0f} MB")

@@ -4,6 +4,7 @@ latency, and determinism for a seed."""
 
 import numpy as np
 import pytest
+from tactile_grasp_controller.simulation.grasp import GraspSetup, run_grasp
 from tactile_grasp_controller.simulation.mujoco_model import SceneSpec
 from tactile_grasp_controller.simulation.mujoco_plant import MujocoGripperPlant
 
@@ -160,3 +161,39 @@ def test_a_grasp_holds_what_its_friction_can_carry(name, goal, held):
         assert run.slip < 1e-4  # before the arm's mass: the bottle crept 9 mm down the pads
     else:
         assert run.slip == pytest.approx(0.1, abs=0.01)  # the gripper rose without it
+
+
+@pytest.mark.parametrize(
+    ("name", "placement"),
+    [("box", {}), ("box", {"yaw": 0.3}), ("ball", {}), ("ball", {"offset_across": 0.005})],
+)
+def test_a_box_and_a_ball_are_grasped_moved_less_than_by_jtc(name, placement):
+    from tactile_grasp_controller.simulation.objects import OBJECTS
+
+    def moved(controller):
+        setup = GraspSetup(
+            OBJECTS[name],
+            controller=controller,
+            offset=0.01,
+            plant_kind="mujoco",
+            duration=8.0,
+            **placement,
+        )
+        run = run_grasp(setup)
+        return run, np.linalg.norm(run.object_position[-1] - run.object_position[0])
+
+    tactile, tactile_moved = moved("tactile")
+    _, baseline_moved = moved("baseline")
+    assert baseline_moved > 0.002
+    assert tactile_moved < 0.5 * baseline_moved
+    assert tactile.outcome[-1] == 1  # FINISH reached its goal on the box or the ball
+    assert tactile.rest_diameter == pytest.approx(OBJECTS[name].diameter)
+
+
+def test_the_one_dimensional_plant_refuses_what_it_cannot_place():
+    from tactile_grasp_controller.simulation.objects import BOX
+
+    with pytest.raises(ValueError, match="the 1-D plant has one axis"):
+        run_grasp(GraspSetup(BOX, yaw=0.2, duration=0.01))
+    with pytest.raises(ValueError, match="the 1-D plant has one axis"):
+        run_grasp(GraspSetup(BOX, offset_across=0.01, duration=0.01))

@@ -47,6 +47,8 @@ def _simulate_grasp(args) -> Path:
         OBJECTS[args.object],
         controller=args.controller,
         offset=args.offset,
+        offset_across=args.offset_across,
+        yaw=args.yaw,
         goal_force=args.goal,
         mode=args.mode,
         kp=args.kp,
@@ -162,6 +164,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="this package's core, the trajectory alone, or the paper's own logic",
     )
     g.add_argument("--offset", type=float, default=0.0, help="m, towards the left finger")
+    g.add_argument(
+        "--offset-across", type=float, default=0.0, help="m, across the closing axis (MuJoCo)"
+    )
+    g.add_argument("--yaw", type=float, default=0.0, help="rad, the object turned (MuJoCo)")
     g.add_argument("--goal", type=float, default=experiments.GOAL_FORCE, help="N per finger")
     g.add_argument("--mode", choices=("finish", "hold"), default="finish")
     g.add_argument("--kp", type=float, default=None)

@@ -12,7 +12,7 @@ from tactile_grasp_controller.simulation.authors_controller import (
     AuthorsController,
     AuthorsParameters,
 )
-from tactile_grasp_controller.simulation.objects import ObjectSpec
+from tactile_grasp_controller.simulation.objects import SHAPES, ObjectSpec
 
 CONTROL_DT = 0.001  # s, the 1 kHz loop of ros_control
 # The load-cell faults a setup can inject (sensor_faults), the shared pipeline's.
@@ -35,6 +35,8 @@ class GraspSetup:
     # "authors" (the paper's own logic, authors_controller.py)
     controller: str = "tactile"
     offset: float = 0.0  # object centre, + towards the left finger
+    offset_across: float = 0.0  # m, object centre across the closing axis (MuJoCo plant)
+    yaw: float = 0.0  # rad, the object turned about the vertical (MuJoCo plant)
     goal_force: float = 2.0
     mode: str = "finish"  # "finish" or "hold"
     kp: float | None = None  # None: the configuration's value
@@ -78,6 +80,12 @@ class GraspSetup:
                 raise ValueError(f"sensor_faults[{i}]: kind {kind!r}, one of {list(SENSOR_FAULTS)}")
             if not (np.isfinite(value) and 0 <= t0 < t1):
                 raise ValueError(f"sensor_faults[{i}]: 0 <= t0 < t1 and a finite value")
+        if self.plant_kind == "line" and (self.offset_across != 0 or self.yaw != 0):
+            raise ValueError(
+                "offset_across and yaw need the MuJoCo plant (the 1-D plant has one axis)"
+            )
+        if self.object is not None and self.object.shape not in SHAPES:
+            raise ValueError(f"object.shape '{self.object.shape}' is not one of {SHAPES}")
         if self.lift_start is not None:
             if self.plant_kind != "mujoco":
                 raise ValueError("a lift needs the MuJoCo plant (the 1-D plant has no height)")
@@ -213,13 +221,15 @@ def make_plant(setup: GraspSetup):
         SceneSpec(shape="none")
         if o is None
         else SceneSpec(
-            shape="cylinder",
+            shape=o.shape,
             mass=o.mass,
-            size=(o.diameter / 2, o.height),
+            size=o.scene_size(),
             pad_stiffness=o.stiffness,
             pad_damping=o.damping,
             table_friction=o.static_friction,
             offset_along=setup.offset,
+            offset_across=setup.offset_across,
+            yaw=setup.yaw,
         )
     )
     return MujocoGripperPlant(

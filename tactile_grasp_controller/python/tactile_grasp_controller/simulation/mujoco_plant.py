@@ -169,7 +169,7 @@ class MujocoGripperPlant:
     @property
     def rest_diameter(self) -> float:
         """m, the object's width across the fingers (a rigid body: it does not deform)."""
-        size = self.scene.size
-        return {"cylinder": 2 * size[0], "box": 2 * size[1], "sphere": 2 * size[0]}.get(
-            self.scene.shape, 0.0
-        )
+        shape, size = self.scene.shape, self.scene.size
+        if shape == "none":
+            return 0.0
+        return 2 * (size[1] if shape == "box" else size[0])

@@ -1,4 +1,4 @@
-"""The paper's objects (Table II) as plant configurations."""
+"""The paper's objects (Table II), a box and a sphere, as plant configurations."""
 
 from __future__ import annotations
 
@@ -7,9 +7,14 @@ from dataclasses import dataclass
 from tactile_grasp_controller import _core
 
 
+SHAPES = ("cylinder", "box", "sphere")
+
+
 @dataclass(frozen=True)
 class ObjectSpec:
-    """A cylinder on the table. SI units; `stiffness` is also the controller's k (Table II)."""
+    """An object standing on the table. SI units; `stiffness` is also the controller's k
+    (Table II). `diameter` is its width along the closing axis (a box's, unturned); the 1-D
+    plant sees only that width."""
 
     name: str
     mass: float  # kg
@@ -21,6 +26,17 @@ class ObjectSpec:
     static_friction: float = 0.5
     kinetic_friction: float = 0.4
     height: float = 0.05  # m, standing (the MuJoCo plant's; the 1-D plant has no height)
+    shape: str = "cylinder"  # one of SHAPES (the MuJoCo plant's)
+    depth: float = 0.0  # m, a box's extent across the closing axis
+
+    def scene_size(self) -> tuple[float, ...]:
+        """The MuJoCo geom's size: cylinder (radius, height), box half sizes (across, along,
+        up), sphere (radius,)."""
+        if self.shape == "box":
+            return (self.depth / 2, self.diameter / 2, self.height / 2)
+        if self.shape == "sphere":
+            return (self.diameter / 2,)
+        return (self.diameter / 2, self.height)
 
     def config(self, offset: float = 0.0) -> _core.ObjectConfig:
         c = _core.ObjectConfig()
@@ -44,4 +60,9 @@ GLASS_BOTTLE = ObjectSpec(
     "glass_bottle", 0.265, 0.058, 2500.0, 5.0, 0.020, hardening=0.9, height=0.15
 )
 
-OBJECTS = {o.name: o for o in (STYROFOAM, TAPE_ROLL, GLASS_BOTTLE)}
+# Beyond the paper (this simulation's): a small cardboard box, which turns with a yaw, and a
+# rubber ball, which rolls.
+BOX = ObjectSpec("box", 0.080, 0.050, 1500.0, 3.0, 0.006, height=0.10, shape="box", depth=0.07)
+BALL = ObjectSpec("ball", 0.060, 0.060, 1500.0, 3.0, 0.006, height=0.06, shape="sphere")
+
+OBJECTS = {o.name: o for o in (STYROFOAM, TAPE_ROLL, GLASS_BOTTLE, BOX, BALL)}
