@@ -6,7 +6,6 @@ from dataclasses import dataclass
 
 from tactile_grasp_controller import _core
 
-
 SHAPES = ("cylinder", "box", "sphere")
 
 
