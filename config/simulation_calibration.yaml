@@ -39,5 +39,13 @@ sensor:
   noise_std: 0.045
 
 servo:
-  stiffness: 1000.0       # N/m, the finger's position gain (fitted: 400-1000 checked)
-  continuous_effort: 12.5 # N, where the current protection settles (fitted: experiment 1)
+  # N/m, the finger's position gain: checked from 400 to 2000. With the fitted latency the
+  # paper's force loop is near its stability limit: at 1300 N/m and above it settles into a
+  # limit cycle of +-0.7 N (the paper's forces are smooth), at 400 N/m the bottle is never
+  # pushed. 1000 N/m squeezes the open-loop tape roll to 30.4 mm (the paper's 28 +- 1.5 mm).
+  stiffness: 1000.0
+  # N, where the current protection settles after 2 s above it. A bound, not a fit: at or above
+  # the 10.2 N the servo reaches at the closed command, so that the protection does not cut the
+  # open-loop squeeze (at the plants' default 6 N the roll stays at 39 mm). The decay of the
+  # open-loop forces in the paper's Fig. 4 is therefore not reproduced.
+  continuous_effort: 12.5

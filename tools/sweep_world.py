@@ -1,11 +1,14 @@
 #!/usr/bin/env python3
-"""How experiment 2's displacement of one object and controller moves with the simulated
-world's parameters: each --set is a variant of config/simulation_calibration.yaml (World field
-names, comma separated), run over the same seeds on one plant. The sweep behind
-docs/simulation_calibration.md, e.g.
+"""How one object and controller in experiment 2 (placed off-centre: the object's displacement)
+or experiment 1 (centred: the held diameter, and the true force's standard deviation over the
+last 5 s, which shows a force loop that rings) move with the simulated world's parameters: each
+--set is a variant of config/simulation_calibration.yaml (World field names, comma separated),
+run over the same seeds on one plant. The sweeps behind docs/simulation_calibration.md, e.g.
 
   .venv/bin/python tools/sweep_world.py --object tape_roll --controller tactile \
       --set friction_mean=0.25,friction_std=0.06 --set friction_mean=0.33,friction_std=0.05
+  .venv/bin/python tools/sweep_world.py --experiment experiment1 --controller tactile \
+      --set servo_stiffness=1000 --set servo_stiffness=1300
 """
 
 from __future__ import annotations
@@ -37,14 +40,28 @@ def variant(world: World, text: str) -> World:
     return result
 
 
-def displacement(args: tuple) -> float:
-    """mm, how far one trial of experiment 2 moved the object."""
-    world, plant, name, controller, seed = args
+def measure(args: tuple) -> tuple[float, float]:
+    """Experiment 2: (mm the object moved, nan); experiment 1: (held diameter in mm, N of the
+    true force's sd over the last 5 s, mean of both fingers)."""
+    world, plant, name, controller, seed, experiment = args
+    centred = experiment == "experiment1"
     setup = experiments.trial_setup(
-        world, plant, OBJECTS[name], controller, seed, goal_force=experiments.GOAL_FORCE
+        world,
+        plant,
+        OBJECTS[name],
+        controller,
+        seed,
+        centred=centred,
+        goal_force=experiments.GOAL_FORCE,
+        duration=experiments.GRASP_DURATION,
     )
-    setup.duration = 6.0  # the push is over long before: force closure comes by 3 s
-    return abs(run_grasp(setup).displacement) * 1e3
+    if not centred:
+        setup.duration = 6.0  # the push is over long before: force closure comes by 3 s
+    run = run_grasp(setup)
+    if not centred:
+        return abs(run.displacement) * 1e3, float("nan")
+    late = run.time >= run.time[-1] - 5.0
+    return run.gap_at_end * 1e3, float(run.force[late].std(axis=0).mean())
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -52,6 +69,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--object", choices=sorted(OBJECTS), default="tape_roll")
     parser.add_argument("--controller", choices=experiments.CONTROLLERS, default="tactile")
     parser.add_argument("--plant", choices=("mujoco", "line"), default="mujoco")
+    parser.add_argument(
+        "--experiment", choices=("experiment2", "experiment1"), default="experiment2"
+    )
     parser.add_argument("--seeds", type=int, default=12)
     parser.add_argument("--jobs", type=int, default=experiments.default_jobs())
     parser.add_argument("--set", action="append", default=[], help="a variant; none: as is")
@@ -63,18 +83,23 @@ def main(argv: list[str] | None = None) -> int:
         print(f"sweep_world: error: {error}", file=sys.stderr)
         return 2
     jobs = [
-        (w, args.plant, args.object, args.controller, seed)
+        (w, args.plant, args.object, args.controller, seed, args.experiment)
         for _, w in variants
         for seed in range(1, args.seeds + 1)
     ]
     with ProcessPoolExecutor(max(1, args.jobs)) as pool:
-        moved = list(tqdm(pool.map(displacement, jobs), total=len(jobs), unit="grasp"))
-    print(f"| variant | {args.object}, {args.controller} [mm] | trials [mm] |")
-    print("| --- | --- | --- |")
+        measured = list(tqdm(pool.map(measure, jobs), total=len(jobs), unit="grasp"))
+    what = "held diameter" if args.experiment == "experiment1" else "displacement"
+    head = f"| variant | {args.object}, {args.controller}: {what} [mm] | trials [mm] |"
+    extra = args.experiment == "experiment1"
+    print(head + (" force sd, last 5 s [N] |" if extra else ""))
+    print("| --- | --- | --- |" + (" --- |" if extra else ""))
     for i, (text, _) in enumerate(variants):
-        d = np.array(moved[i * args.seeds : (i + 1) * args.seeds])
+        rows = np.array(measured[i * args.seeds : (i + 1) * args.seeds])
+        d = rows[:, 0]
         trials = " ".join(f"{x:.1f}" for x in d)
-        print(f"| {text or 'as calibrated'} | {d.mean():.1f} ± {d.std(ddof=1):.1f} | {trials} |")
+        line = f"| {text or 'as calibrated'} | {d.mean():.1f} ± {d.std(ddof=1):.1f} | {trials} |"
+        print(line + (f" {rows[:, 1].mean():.2f} |" if extra else ""))
     return 0
 
 

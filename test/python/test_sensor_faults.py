@@ -83,6 +83,9 @@ def test_the_mujoco_plant_refuses_a_bad_fault():
         ((2.0, 1.0, 0, "stale", 0.0), "t0 < t1"),
         ((1.0, 2.0, 0, "bias", float("inf")), "finite value"),
         ((1.0, 2.0, 0), r"\(t0, t1, sensor, kind, value\)"),
+        (("soon", 2.0, 0, "stale", 0.0), "are numbers"),
+        ((1.0, 2.0, 0, "bias", "high"), "are numbers"),
+        ((1.0, 2.0, True, "stale", 0.0), "sensor True"),
     ],
 )
 def test_a_bad_fault_schedule_is_refused(fault, message):

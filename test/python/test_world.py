@@ -7,8 +7,9 @@ import dataclasses
 import numpy as np
 import pytest
 from tactile_grasp_controller.simulation import experiments, report
+from tactile_grasp_controller.simulation.grasp import FINGER_OFFSET
 from tactile_grasp_controller.simulation.objects import GLASS_BOTTLE, STYROFOAM, TAPE_ROLL
-from tactile_grasp_controller.simulation.world import FINGER_OFFSET, World, load_world
+from tactile_grasp_controller.simulation.world import World, load_world
 
 from tactile_grasp_controller import resources
 
@@ -83,14 +84,33 @@ def test_experiment_two_places_each_object_its_clearance_from_the_open_finger():
     assert world.object(TAPE_ROLL, 1).diameter == TAPE_ROLL.diameter  # the paper's 51 mm
 
 
-def test_trials_run_in_parallel_give_the_serial_result():
-    serial = experiments.run_experiment("experiment1", trials=1, jobs=1)
-    parallel = experiments.run_experiment("experiment1", trials=1, jobs=2)
+@pytest.mark.parametrize("plant", ["line", "mujoco"])
+def test_trials_run_in_parallel_give_the_serial_result_and_bags(plant, tmp_path):
+    serial = experiments.run_experiment("experiment1", 1, None, plant, jobs=1, bags=tmp_path / "a")
+    parallel = experiments.run_experiment(
+        "experiment1", 1, None, plant, jobs=2, bags=tmp_path / "b"
+    )
     assert [t.name for t in serial.trials] == [t.name for t in parallel.trials]
     for a, b in zip(serial.trials, parallel.trials, strict=True):
         assert np.array_equal(a.run.measured_force, b.run.measured_force)
         assert np.array_equal(a.run.command, b.run.command)
         assert b.run.setup.controller == a.run.setup.controller
+        assert a.bag.name == b.bag.name and a.bag.stat().st_size == b.bag.stat().st_size
+        analysed = [report.analyse_bag(t.bag, 2.0).metrics for t in (a, b)]
+        assert analysed[0].held_diameter == analysed[1].held_diameter
+
+
+def test_trials_of_different_experiments_never_share_a_name_or_a_bag(tmp_path):
+    """Experiments 1 and 2 both grasp the tape roll with every controller and seed."""
+    names, bags = [], []
+    for name in ("experiment1", "experiment2"):
+        result = experiments.run_experiment(name, 1, None, "line", jobs=2, bags=tmp_path)
+        names += [t.name for t in result.trials]
+        bags += [t.bag for t in result.trials]
+    assert len(set(names)) == len(names) == 3 + 9
+    assert len(set(bags)) == len(bags) == len(list(tmp_path.glob("*.bag")))
+    centred = experiments.run_experiment("experiment1", 1, None, "line").select(c="baseline")
+    assert abs(centred[0].run.setup.offset) < 0.005  # experiment 1's roll stands centred
 
 
 def test_bad_experiment_options_are_refused():
@@ -99,6 +119,30 @@ def test_bad_experiment_options_are_refused():
     with pytest.raises(ValueError, match="plant 'gazebo'"):
         experiments.run_experiment("experiment1", trials=1, plant="gazebo")
     assert experiments.count_trials("lift", 3, "line") == 0  # the 1-D plant has no height
+
+
+@pytest.mark.parametrize(
+    ("placement", "message"),
+    [
+        ({"offset": 0.5}, "offset_along 0.5 m: the object"),
+        ({"offset": -0.03}, "would stand in a finger"),
+        ({"offset_across": 0.3}, "offset_across 0.3 m: the object would miss the pads"),
+        ({"yaw": float("nan")}, "yaw: a finite number"),
+    ],
+)
+def test_the_mujoco_plant_refuses_an_object_that_is_not_between_the_fingers(placement, message):
+    from tactile_grasp_controller.simulation.grasp import GraspSetup, run_grasp
+
+    setup = GraspSetup(TAPE_ROLL, plant_kind="mujoco", duration=0.01, **placement)
+    with pytest.raises(ValueError, match=message):
+        run_grasp(setup)
+
+
+def test_a_world_that_places_the_object_in_a_finger_is_refused_on_both_plants():
+    world = dataclasses.replace(load_world(), clearance=0.2)
+    for plant in ("line", "mujoco"):
+        with pytest.raises(ValueError, match="offset"):
+            experiments.run_experiment("experiment2", 1, None, plant, world)
 
 
 @pytest.fixture(scope="module")
@@ -195,3 +239,38 @@ def test_a_sweep_variant_names_its_fields(repo_root):
         sweep.variant(load_world(), "latency=0.05")
     with pytest.raises(ValueError, match=r"sensor\.latency"):
         sweep.variant(load_world(), "sensor_latency=-1")
+
+
+def test_a_single_grasp_in_the_world_is_an_experiment_two_trial():
+    """`simulate grasp --placed --seed N` runs experiment 2's trial of that seed."""
+    from tactile_grasp_controller.simulation import single_grasp
+
+    world = load_world()
+    [(_, trial)] = [
+        (n, s)
+        for n, s in experiments.EXPERIMENTS["experiment2"](2, "mujoco", world)
+        if n == "glass_bottle/authors/seed2"
+    ]
+    single = single_grasp.grasp_setup(
+        world, "glass_bottle", "authors", "mujoco", 2, None, goal_force=2.0, duration=10.0
+    )
+    assert (single.offset, single.object, single.seed) == (trial.offset, trial.object, trial.seed)
+    assert single.plant.load_cell.latency == trial.plant.load_cell.latency
+    at = single_grasp.grasp_setup(world, "tape_roll", "tactile", "line", 1, 0.01)
+    assert at.offset == 0.01  # where it was put, no jitter
+    with pytest.raises(ValueError, match="object 'brick'"):
+        single_grasp.grasp_setup(world, "brick", "tactile", "line", 1, 0.0)
+
+
+def test_a_lifted_single_grasp_holds_three_seconds_after_the_rise():
+    from tactile_grasp_controller.simulation import single_grasp
+    from tactile_grasp_controller.simulation.grasp import lift_at, lift_end
+
+    setup = single_grasp.grasp_setup(
+        load_world(), "tape_roll", "tactile", "mujoco", 1, 0.0, lift_start=9.0, duration=10.0
+    )
+    end = lift_end(setup)
+    assert end == pytest.approx(9.0 + 0.10 / 0.10 + 0.10 / 1.0)  # rise plus one ramp
+    assert lift_at(end, setup) == pytest.approx(setup.lift_height)
+    assert lift_at(end - 0.2, setup) < setup.lift_height
+    assert setup.duration == pytest.approx(end + 3.0)

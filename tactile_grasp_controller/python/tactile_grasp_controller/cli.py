@@ -10,11 +10,9 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from tactile_grasp_controller.analysis import analyze, figures, grasp_metrics
+from tactile_grasp_controller.analysis import analyze, grasp_metrics
 from tactile_grasp_controller.analysis.recording import TopicNames
-from tactile_grasp_controller.simulation import experiments, report
-from tactile_grasp_controller.simulation.bag_writer import write_bag
-from tactile_grasp_controller.simulation.grasp import GraspSetup, run_grasp
+from tactile_grasp_controller.simulation import experiments, report, single_grasp
 from tactile_grasp_controller.simulation.objects import OBJECTS
 from tactile_grasp_controller.simulation.world import load_world
 
@@ -43,10 +41,13 @@ def _simulate_experiments(args, names: list[str]) -> Path:
 
 
 def _simulate_grasp(args) -> Path:
-    setup = GraspSetup(
-        OBJECTS[args.object],
-        controller=args.controller,
-        offset=args.offset,
+    setup = single_grasp.grasp_setup(
+        load_world(args.world),
+        args.object,
+        args.controller,
+        args.plant,
+        args.seed,
+        None if args.placed else args.offset,
         offset_across=args.offset_across,
         yaw=args.yaw,
         goal_force=args.goal,
@@ -55,26 +56,12 @@ def _simulate_grasp(args) -> Path:
         ki=args.ki,
         stiffness=args.stiffness,
         duration=args.duration,
-        seed=args.seed,
-        plant_kind=args.plant,
         lift_start=args.lift,
     )
-    if args.lift is not None:
-        setup.duration = max(setup.duration, args.lift + 3.5)  # the rise and 3 s of holding
-    run = run_grasp(setup)
     plant = "" if args.plant == "line" else f"_{args.plant}"  # the 1-D plant's names as before
     name = f"grasp_{args.object}_{args.controller}{plant}_seed{args.seed}"
-    bag = write_bag(run, args.out / "bags" / f"{name}.bag")
-    # Only the core's runs record a grasp state; the others are judged against the goal.
-    analysed = report.analyse_bag(bag, args.goal if args.controller != "tactile" else None)
-    figure = figures.figure_grasp(
-        analysed.grasp,
-        analysed.events,
-        args.out / f"{name}.png",
-        grasp_metrics.NOISE_THRESHOLD,
-        args.goal,
-        name,
-    )
+    done = single_grasp.simulate(setup, args.out, name, args.pictures)
+    run = done.run
     print(
         f"object moved {run.displacement * 1e3:+.1f} mm; held diameter "
         f"{run.gap_at_end * 1e3:.1f} mm; final forces {run.force[-1, 0]:.2f} / "
@@ -82,18 +69,12 @@ def _simulate_grasp(args) -> Path:
     )
     if run.lift is not None:
         print(f"lift: {'held' if run.held else 'not held'} (slip {run.slip * 1e3:.1f} mm)")
-    print(f"bag: {bag}\nfigure: {figure}")
-    if args.pictures:
-        from tactile_grasp_controller.simulation import pictures
-
-        why_not = pictures.renderer_available()
-        if why_not:
-            print(f"pictures skipped: {why_not}")
-        else:
-            board = pictures.storyboard(run, args.out / f"{name}_storyboard.png")
-            movie = pictures.animation(run, args.out / f"{name}.gif")
-            print(f"storyboard: {board}\nanimation: {movie}")
-    return figure
+    print(f"bag: {done.bag}\nfigure: {done.figure}")
+    if done.pictures_skipped:
+        print(f"pictures skipped: {done.pictures_skipped}")
+    elif done.pictures:
+        print(f"storyboard: {done.pictures[0]}\nanimation: {done.pictures[1]}")
+    return done.figure
 
 
 def _analyze(args) -> int:
@@ -164,6 +145,17 @@ def build_parser() -> argparse.ArgumentParser:
         help="this package's core, the trajectory alone, or the paper's own logic",
     )
     g.add_argument("--offset", type=float, default=0.0, help="m, towards the left finger")
+    g.add_argument(
+        "--placed",
+        action="store_true",
+        help="place the object as experiment 2 does (instead of --offset)",
+    )
+    g.add_argument(
+        "--world",
+        type=Path,
+        default=None,
+        help="the simulated world's parameters (default config/simulation_calibration.yaml)",
+    )
     g.add_argument(
         "--offset-across", type=float, default=0.0, help="m, across the closing axis (MuJoCo)"
     )

@@ -13,7 +13,13 @@ from pathlib import Path
 import numpy as np
 
 from tactile_grasp_controller.simulation.bag_writer import write_bag
-from tactile_grasp_controller.simulation.grasp import PLANTS, GraspRun, GraspSetup, run_grasp
+from tactile_grasp_controller.simulation.grasp import (
+    CONTROLLERS,
+    PLANTS,
+    GraspRun,
+    GraspSetup,
+    run_grasp,
+)
 from tactile_grasp_controller.simulation.objects import (
     GLASS_BOTTLE,
     STYROFOAM,
@@ -22,7 +28,6 @@ from tactile_grasp_controller.simulation.objects import (
 )
 from tactile_grasp_controller.simulation.world import World, load_world
 
-CONTROLLERS = ("baseline", "authors", "tactile")  # the columns of every table
 GOAL_FORCE = 2.0  # N, the grasp force of experiments 1 and 2 (the paper does not state it)
 GRASP_DURATION = 10.0  # s
 KI_VALUES = (3.1, 6.2)  # experiment 3
@@ -49,7 +54,7 @@ Progress = Callable[[str], None]
 
 @dataclass
 class Trial:
-    name: str  # e.g. "mujoco/tape_roll/tactile/seed2"
+    name: str  # e.g. "mujoco/experiment2/tape_roll/tactile/seed2": unique across experiments
     run: GraspRun
     bag: Path | None = None  # its recording, when the experiment was asked to write bags
 
@@ -216,7 +221,7 @@ def _run_trial(name, trials, plant, world, index, bags) -> tuple[GraspRun, Path 
     it."""
     trial_name, setup = _setups(name, trials, plant, world)[index]
     run = run_grasp(setup)
-    bag = _record(run, f"{plant}/{trial_name}", bags)
+    bag = _record(run, f"{plant}/{name}/{trial_name}", bags)
     run.setup = None
     return run, bag
 
@@ -235,8 +240,8 @@ def run_experiment(
     bags: Path | None = None,
 ) -> ExperimentResult:
     """Runs every trial of `name` on `plant` in `world` (default: the calibrated one), in
-    `jobs` processes, and writes each one's bag into the folder `bags` (none: no bags); the
-    result is the same for any `jobs`."""
+    `jobs` processes (at most one per CPU), and writes each one's bag into the folder `bags`
+    (None: no bags); the result is the same for any `jobs`."""
     if jobs < 1:
         raise ValueError(f"jobs must be at least 1, got {jobs}")
     world = world if world is not None else load_world()
@@ -246,17 +251,17 @@ def run_experiment(
 
         def serial(trial_name, setup):
             run = run_grasp(setup)
-            return run, _record(run, f"{plant}/{trial_name}", bags)
+            return run, _record(run, f"{plant}/{name}/{trial_name}", bags)
 
         runs: Iterator = (serial(*s) for s in setups)
     else:
-        pool = ProcessPoolExecutor(min(jobs, len(setups)))
+        pool = ProcessPoolExecutor(min(jobs, len(setups), os.cpu_count() or 1))
         arguments = [(name, trials, plant, world, i, bags) for i in range(len(setups))]
         runs = pool.map(_run_trial, *zip(*arguments, strict=True))
     try:
         for (trial_name, setup), (run, bag) in zip(setups, runs, strict=True):
             run.setup = setup
-            result.trials.append(Trial(f"{plant}/{trial_name}", run, bag))
+            result.trials.append(Trial(f"{plant}/{name}/{trial_name}", run, bag))
             if progress:
                 progress(trial_name)
     finally:

@@ -22,7 +22,11 @@ SENSOR_FAULTS = {
     "nan": _core.LoadCellFault.NAN,
     "bias": _core.LoadCellFault.BIAS,
 }
-CONTROLLERS = ("tactile", "baseline", "authors")
+# The open-loop baseline (plain JTC), the authors' logic, this package's core: the order of
+# every table's columns.
+CONTROLLERS = ("baseline", "authors", "tactile")
+# m, each sensing surface beyond its finger joint's position (the URDF's; both plants').
+FINGER_OFFSET = _core.PlantConfig().finger_offset
 PLANTS = ("line", "mujoco")  # the 1-D plant of the core, the MuJoCo scene
 
 
@@ -74,7 +78,10 @@ class GraspSetup:
             if len(fault) != 5:
                 raise ValueError(f"sensor_faults[{i}]: (t0, t1, sensor, kind, value)")
             t0, t1, sensor, kind, value = fault
-            if sensor not in (0, 1):
+            numbers = (t0, t1, value)
+            if not all(isinstance(x, int | float) and not isinstance(x, bool) for x in numbers):
+                raise ValueError(f"sensor_faults[{i}]: t0, t1 and value are numbers")
+            if isinstance(sensor, bool) or sensor not in (0, 1):
                 raise ValueError(f"sensor_faults[{i}]: sensor {sensor!r} is not 0 or 1")
             if kind not in SENSOR_FAULTS:
                 raise ValueError(f"sensor_faults[{i}]: kind {kind!r}, one of {list(SENSOR_FAULTS)}")
@@ -150,15 +157,28 @@ class GraspRun:
         return float(self.object_position[-1] - self.object_position[0])
 
 
+def _lift_profile(setup: GraspSetup) -> tuple[float, float, float]:
+    """(speed reached, ramp time, rise time) of the lift's trapezoid."""
+    a, v, h = setup.lift_acceleration, setup.lift_speed, setup.lift_height
+    v = min(v, (a * h) ** 0.5)  # a short lift never reaches the speed
+    ramp = v / a
+    return v, ramp, h / v + ramp
+
+
+def lift_end(setup: GraspSetup) -> float | None:
+    """s, when the gripper has finished rising (None: no lift)."""
+    if setup.lift_start is None:
+        return None
+    return setup.lift_start + _lift_profile(setup)[2]
+
+
 def lift_at(t: float, setup: GraspSetup) -> float:
     """m, the gripper's rise at t: a trapezoidal profile (accelerate, lift_speed, decelerate),
     as an arm moves; a step in velocity would jerk the object out of any grasp."""
     if setup.lift_start is None or t <= setup.lift_start:
         return 0.0
-    a, v, h = setup.lift_acceleration, setup.lift_speed, setup.lift_height
-    v = min(v, (a * h) ** 0.5)  # a short lift never reaches the speed
-    ramp = v / a
-    duration = h / v + ramp
+    a, h = setup.lift_acceleration, setup.lift_height
+    v, ramp, duration = _lift_profile(setup)
     s = min(t - setup.lift_start, duration)
     if s < ramp:
         return 0.5 * a * s * s
@@ -269,7 +289,11 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
         tuning = make_parameters(setup).tuning  # the same k, Kp, Ki as the core's run
         authors = AuthorsController(
             AuthorsParameters(
-                kp=tuning.kp, ki=tuning.ki, stiffness=tuning.stiffness, goal_force=setup.goal_force
+                threshold=tuning.noise_threshold,
+                kp=tuning.kp,
+                ki=tuning.ki,
+                stiffness=tuning.stiffness,
+                goal_force=setup.goal_force,
             )
         )
 

@@ -29,7 +29,9 @@ from dataclasses import dataclass
 
 import mujoco  # off-screen: MUJOCO_GL is set by this package's __init__
 
-FINGER_OFFSET = 0.005  # m, sensing surface beyond the joint position (the URDF's)
+from tactile_grasp_controller import _core
+
+FINGER_OFFSET = _core.PlantConfig().finger_offset  # m, sensing surface beyond the joint (URDF)
 FINGER_TRAVEL = 0.045  # m, joint range (0 closed)
 PAD_DEPTH = 0.004  # m, pad thickness along the closing axis
 PAD_HALF = (PAD_DEPTH / 2, 0.01, 0.012)  # m, half sizes along (closing, x, z)
@@ -78,6 +80,40 @@ class SceneSpec:
         for name in ("pad_damping", "table_friction", "pad_friction"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"{name}: >= 0, got {getattr(self, name)!r}")
+        for name in ("offset_along", "offset_across", "yaw", "gripper_height"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f"{name}: a finite number, got {getattr(self, name)!r}")
+
+    def half_extents(self) -> tuple[float, float]:
+        """m, the object's half extent along the closing axis (y) and across it (x), turned
+        by its yaw."""
+        if self.shape == "none":
+            return 0.0, 0.0
+        if self.shape != "box":
+            return self.size[0], self.size[0]
+        hx, hy = self.size[0], self.size[1]
+        c, s = abs(math.cos(self.yaw)), abs(math.sin(self.yaw))
+        return hx * s + hy * c, hx * c + hy * s
+
+    def check_placement(self, q_left: float, q_right: float) -> None:
+        """The object stands between the fingers opened to q_left, q_right (m): within their
+        sensing surfaces along the closing axis and within the pads' width across it."""
+        if self.shape == "none":
+            return
+        along, across = self.half_extents()
+        if self.offset_along + along > q_left + FINGER_OFFSET or (
+            -self.offset_along + along > q_right + FINGER_OFFSET
+        ):
+            raise ValueError(
+                f"offset_along {self.offset_along} m: the object ({2 * along * 1e3:.0f} mm "
+                "along the closing axis) would stand in a finger; it must fit between the open "
+                f"fingers ({(q_left + q_right + 2 * FINGER_OFFSET) * 1e3:.0f} mm)"
+            )
+        if abs(self.offset_across) > PAD_HALF[1] + across:
+            raise ValueError(
+                f"offset_across {self.offset_across} m: the object would miss the pads (at "
+                f"most {(PAD_HALF[1] + across) * 1e3:.0f} mm)"
+            )
 
 
 def object_geom(spec: SceneSpec) -> tuple[str, float]:
@@ -111,6 +147,9 @@ def scene_xml(spec: SceneSpec) -> str:
               pos="0 {pad_centre + sign * 0.01} 0" mass="{spec.finger_mass - spec.pad_mass}"
               contype="0"
               conaffinity="0"/>
+        <geom name="{name}_finger" type="box" size="0.009 0.003 {FINGER_LENGTH / 2}"
+              pos="0 {pad_centre + sign * (PAD_DEPTH / 2 + 0.003)} {-FINGER_LENGTH / 2}"
+              mass="0" contype="0" conaffinity="0" rgba="0.55 0.55 0.6 1"/>
         <body name="{name}_pad" pos="0 {pad_centre} {-FINGER_LENGTH}" gravcomp="1">
           <joint name="{name}_load_cell" type="slide" axis="0 {sign} 0"
                  stiffness="{spec.pad_stiffness}" damping="{spec.pad_damping}"

@@ -39,6 +39,8 @@ class MujocoGripperPlant:
         for q in (q0_left, q0_right):
             if not servo.lower_limit <= q <= servo.upper_limit:
                 raise ValueError(f"initial finger position {q} m: outside the joint limits")
+        scene.validate()
+        scene.check_placement(q0_left, q0_right)
         self.scene = scene
         self.model = build_model(scene)
         self.data = mujoco.MjData(self.model)

@@ -32,18 +32,23 @@ def renderer_available() -> str | None:
     return None
 
 
+LOOK_AT_HEIGHT = 0.07  # m, above the table
+TOUCH = 0.01  # N of true contact force: the physical first touch (far below any noise)
+
+
 def _camera() -> mujoco.MjvCamera:
     camera = mujoco.MjvCamera()
-    camera.lookat[:] = (0.0, 0.0, 0.08)
-    camera.distance, camera.azimuth, camera.elevation = 0.5, 150.0, -15.0
+    camera.lookat[:] = (0.0, 0.0, LOOK_AT_HEIGHT)
+    camera.distance, camera.azimuth, camera.elevation = 0.34, 150.0, -15.0
     return camera
 
 
 def key_moments(run: GraspRun) -> dict[str, int]:
     """Cycle indices of the storyboard's moments that happened in the run."""
     moments = {"approach": 0}
-    if run.contact.any():
-        moments["first contact"] = int(np.argmax(run.contact.any(axis=1)))
+    touching = (run.force > TOUCH).any(axis=1)  # the physical touch, not its late detection
+    if touching.any():
+        moments["first contact"] = int(np.argmax(touching))
     if run.closure.any():
         moments["force closure"] = int(np.argmax(run.closure))
     if run.lift is not None and run.lift[-1] > 0:
@@ -63,6 +68,9 @@ def render_frames(run: GraspRun, indices: list[int]) -> list[np.ndarray]:
     with mujoco.Renderer(model, HEIGHT, WIDTH) as renderer:
         camera = _camera()
         for i in indices:
+            # The camera follows the gripper half way up: the table and the lifted object
+            # both stay in the frame.
+            camera.lookat[2] = LOOK_AT_HEIGHT + 0.5 * (run.lift[i] if run.lift is not None else 0)
             data.qpos[:] = run.scene_qpos[i]
             mujoco.mj_forward(model, data)
             renderer.update_scene(data, camera)

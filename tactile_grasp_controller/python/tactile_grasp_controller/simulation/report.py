@@ -118,7 +118,8 @@ def calibration_rows(results: Results, analysed: dict[str, Analysed]) -> list[di
             values = [measure(analysed[t.name]) for t in result.select(o=obj, c=controller)]
             if values:
                 row[plant] = (_stats(values, 1e3), _within(values, paper))
-        rows.append(row)
+        if len(row) > 4:  # a plant measured it
+            rows.append(row)
     return rows
 
 
@@ -218,7 +219,7 @@ def lift_table(result: ExperimentResult) -> str:
         "| object | weight | controller | goal [N] | held | slip after 3 s [mm] |",
         "| --- | --- | --- | --- | --- | --- |",
     ]
-    objects = dict.fromkeys(t.name.split("/")[1] for t in result.trials)
+    objects = dict.fromkeys(t.name.split("/")[2] for t in result.trials)
     for obj in objects:
         for controller in CONTROLLERS:
             goals = LIFT_GOALS if controller != "baseline" else (GOAL_FORCE,)
@@ -244,6 +245,8 @@ def _pictures(
     animation of one lift, or why there are none."""
     if not enabled:
         return [], "pictures not asked for (--no-pictures)"
+    if not any(plant == "mujoco" for _, plant in results):
+        return [], "no run on the MuJoCo plant"
     from tactile_grasp_controller.simulation import pictures
 
     why_not = pictures.renderer_available()
@@ -327,7 +330,7 @@ def write_report(
         "",
     ]
     rows = calibration_rows(results, analysed)
-    if any(len(r) > 4 for r in rows):
+    if rows:
         parts += [
             "## Calibration: the paper's experiment 1 and Table II",
             "",

@@ -13,9 +13,8 @@ import numpy as np
 import yaml
 
 from tactile_grasp_controller import _core, resources
+from tactile_grasp_controller.simulation.grasp import FINGER_OFFSET
 from tactile_grasp_controller.simulation.objects import OBJECTS, ObjectSpec
-
-FINGER_OFFSET = 0.005  # m, sensing surface beyond the joint position (the URDF's)
 
 
 @dataclass(frozen=True)
@@ -120,7 +119,8 @@ def load_world(path: Path | None = None) -> World:
             )
             continue
         if section not in _SECTIONS:
-            raise ValueError(f"{path}: unknown section '{section}' ({', '.join(_SECTIONS)})")
+            known = ", ".join([*_SECTIONS, "object_diameters"])
+            raise ValueError(f"{path}: unknown section '{section}' ({known})")
         if not isinstance(content, dict):
             raise ValueError(f"{path}: {section}: a mapping expected")
         for key, value in content.items():
