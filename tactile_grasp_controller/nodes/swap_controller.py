@@ -28,6 +28,7 @@ Usage: swap_controller.py [--stay] [--cm /controller_manager] [--timeout 30] NAM
 import argparse
 import contextlib
 import sys
+import time
 
 PROBE_SUFFIX = "_swap_probe"
 
@@ -189,8 +190,20 @@ class RosControllerManager:
             self._proxies[service] = rospy.ServiceProxy(f"{cm}/{service}", kind)
         self._strict = SwitchControllerRequest.STRICT
 
-    def list(self):
-        return [(c.name, c.state, c.type) for c in self._proxies["list_controllers"]().controller]
+    def list(self, attempts=3):
+        """The controllers. A read, so it is tried again: rospy's "returned no response" (the
+        connection closed before an answer) came once in a full test run."""
+        import rospy
+
+        for attempt in range(attempts):
+            try:
+                answer = self._proxies["list_controllers"]()
+                return [(c.name, c.state, c.type) for c in answer.controller]
+            except rospy.ServiceException:
+                if attempt == attempts - 1:
+                    raise
+                time.sleep(0.2)  # rospy.sleep refuses during shutdown, where restore lists too
+        return []
 
     def load(self, name):
         return self._proxies["load_controller"](name).ok

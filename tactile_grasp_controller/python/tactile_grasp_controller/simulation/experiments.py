@@ -21,6 +21,8 @@ from tactile_grasp_controller.simulation.grasp import (
     run_grasp,
 )
 from tactile_grasp_controller.simulation.objects import (
+    BALL,
+    BOX,
     GLASS_BOTTLE,
     STYROFOAM,
     TAPE_ROLL,
@@ -167,14 +169,21 @@ def experiment3_setups(trials: int, plant: str, world: World):
             )
 
 
+# Beyond the paper, in the lift experiment at GOAL_FORCE only: the box turned by a yaw, the
+# ball off the closing axis (the pose uncertainty of a real grasp).
+LIFT_EXTRA = ((BOX, {"yaw": 0.3}), (BALL, {"offset_across": 0.005}))
+
+
 def lift_setups(trials: int, plant: str, world: World):
     """Grasp as in experiment 2, then lift 0.10 m at 0.1 m/s and hold 3 s (MuJoCo only: the
     1-D plant has no height). The baseline has no goal force: one row per object."""
     if plant != "mujoco":
         return
-    for obj in (STYROFOAM, TAPE_ROLL, GLASS_BOTTLE):
+    cases = [(o, {}, LIFT_GOALS) for o in (STYROFOAM, TAPE_ROLL, GLASS_BOTTLE)]
+    cases += [(o, pose, (GOAL_FORCE,)) for o, pose in LIFT_EXTRA]
+    for obj, pose, goals in cases:
         for controller in CONTROLLERS:
-            for goal in LIFT_GOALS if controller != "baseline" else (GOAL_FORCE,):
+            for goal in goals if controller != "baseline" else (GOAL_FORCE,):
                 for seed in range(1, trials + 1):
                     yield (
                         f"{obj.name}/{controller}/goal{goal}/seed{seed}",
@@ -187,6 +196,7 @@ def lift_setups(trials: int, plant: str, world: World):
                             goal_force=goal,
                             duration=LIFT_DURATION,
                             lift_start=LIFT_START,
+                            **pose,
                         ),
                     )
 

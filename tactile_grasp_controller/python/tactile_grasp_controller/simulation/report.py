@@ -212,12 +212,30 @@ def experiment3_table(result: ExperimentResult, analysed: dict[str, Analysed]) -
     return "\n".join(rows)
 
 
+def _placement(setup) -> str:
+    """How the object stands beyond experiment 2's placement."""
+    extra = []
+    if setup.yaw:
+        extra.append(f"turned {setup.yaw:.1f} rad")
+    if setup.offset_across:
+        extra.append(f"{setup.offset_across * 1e3:.0f} mm off the axis")
+    return ", ".join(extra) or "as in experiment 2"
+
+
+def _moved_before_lift(run) -> float:
+    """m, how far the object's centre moved in the table plane before the lift began."""
+    start = int(np.searchsorted(run.time, run.setup.lift_start))
+    xy = run.scene_qpos[:, -7:-5]  # the object's free joint comes last: x, y of its centre
+    return float(np.linalg.norm(xy[start] - xy[0]))
+
+
 def lift_table(result: ExperimentResult) -> str:
     """Held (the object within 5 mm of the fingers after the lift and 3 s of holding) per
     object, controller and goal force; the slip from the simulation's object pose."""
     rows = [
-        "| object | weight | controller | goal [N] | held | slip after 3 s [mm] |",
-        "| --- | --- | --- | --- | --- | --- |",
+        "| object | placement | weight | controller | goal [N] | moved by the grasp [mm] | held "
+        "| slip after 3 s [mm] |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     objects = dict.fromkeys(t.name.split("/")[2] for t in result.trials)
     for obj in objects:
@@ -229,10 +247,12 @@ def lift_table(result: ExperimentResult) -> str:
                     continue
                 held = sum(t.run.held for t in trials)
                 slip = [min(t.run.slip, 0.1) for t in trials]
-                mass = trials[0].run.setup.object.mass
+                setup = trials[0].run.setup
+                mass = setup.object.mass
                 goal_cell = f"{goal:.1f}" if controller != "baseline" else "— (servo limit)"
                 rows.append(
-                    f"| {obj} | {mass * 1e3:.0f} g | {LABELS[controller]} | {goal_cell} | "
+                    f"| {obj} | {_placement(setup)} | {mass * 1e3:.0f} g | {LABELS[controller]} | "
+                    f"{goal_cell} | {_pm([_moved_before_lift(t.run) for t in trials], 1e3)} | "
                     f"{held} of {len(trials)} | {_pm(slip, 1e3)} |"
                 )
     return "\n".join(rows)
