@@ -37,7 +37,7 @@ def _simulate_experiments(args, names: list[str]) -> Path:
                     name, args.trials, lambda _: bar.update(1), plant, world, args.jobs, folder
                 )
         paths = {t.name: t.bag for r in results.values() for t in r.trials}
-        return report.write_report(results, paths, args.out, world, not args.no_pictures)
+        return report.write_report(results, paths, args.out, world, not args.no_pictures, args.jobs)
 
 
 def _simulate_grasp(args) -> Path:

@@ -101,7 +101,7 @@ def storyboard(run: GraspRun, path: Path) -> Path:
     return path
 
 
-def animation(run: GraspRun, path: Path, fps: int = 20) -> Path:
+def animation(run: GraspRun, path: Path, fps: int = 12) -> Path:
     """An animated GIF of the run at `fps` frames per simulated second."""
     from PIL import Image
 

@@ -7,7 +7,9 @@ pose. Only the paper's numbers and the experiments' design come from here."""
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -313,17 +315,18 @@ def write_report(
     out: Path,
     world: World,
     pictures: bool = True,
+    jobs: int = 1,
 ) -> Path:
     """Writes report.md and its figures into `out` from the trials' bags (trial name to bag
-    path); returns the report's path."""
+    path), read in `jobs` processes; returns the report's path."""
     out = Path(out)
     folder = out / "figures"
     folder.mkdir(parents=True, exist_ok=True)
     setups = {t.name: t.run.setup for r in results.values() for t in r.trials}
-    analysed = {
-        name: analyse_bag(path, setups[name].goal_force if "/tactile/" not in name else None)
-        for name, path in bags.items()
-    }
+    # Only the core's runs record a grasp state; the others are judged against their goal.
+    goals = [setups[n].goal_force if "/tactile/" not in n else None for n in bags]
+    with ProcessPoolExecutor(max(1, min(jobs, os.cpu_count() or 1))) as pool:
+        analysed = dict(zip(bags, pool.map(analyse_bag, bags.values(), goals), strict=True))
 
     def first(result, **keys):
         return analysed[result.select(**keys)[0].name]
