@@ -274,3 +274,21 @@ def test_a_lifted_single_grasp_holds_three_seconds_after_the_rise():
     assert lift_at(end, setup) == pytest.approx(setup.lift_height)
     assert lift_at(end - 0.2, setup) < setup.lift_height
     assert setup.duration == pytest.approx(end + 3.0)
+
+
+def test_the_lift_table_reports_each_object_controller_and_goal():
+    result = experiments.run_experiment("lift", 1, None, "mujoco", jobs=2)
+    table = report.lift_table(result)
+    rows = {tuple(c.strip() for c in line.split("|")[1:6]): line for line in table.splitlines()}
+
+    def held(obj, controller, goal):
+        [line] = [v for k, v in rows.items() if k[0] == obj and k[3] == controller and k[4] == goal]
+        return line.split("|")[7].strip()
+
+    for controller in ("authors' logic", "this controller"):
+        assert held("glass_bottle", controller, "0.5") == "0 of 1"  # 2 x 0.5 N < 2.6 N
+        assert held("glass_bottle", controller, "2.0") == "1 of 1"
+        assert held("box", controller, "2.0") == "1 of 1"
+    assert held("ball", "JTC (trajectory only)", "— (servo limit)") == "1 of 1"
+    assert "| box | turned 0.3 rad | 80 g |" in table
+    assert "| ball | 5 mm off the axis | 60 g |" in table
