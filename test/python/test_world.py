@@ -157,10 +157,7 @@ def calibration_runs(tmp_path_factory):
         results[(name, "mujoco")] = result
         bags.update({t.name: t.bag for t in result.trials})
     setups = {t.name: t.run.setup for r in results.values() for t in r.trials}
-    analysed = {
-        n: report.analyse_bag(p, setups[n].goal_force if "/tactile/" not in n else None)
-        for n, p in bags.items()
-    }
+    analysed = {n: report.analyse_bag(p, report.judged_goal(setups[n])) for n, p in bags.items()}
     return results, analysed
 
 

@@ -20,10 +20,13 @@ from tactile_grasp_controller.simulation.world import load_world
 def _simulate_experiments(args, names: list[str]) -> Path:
     world = load_world(args.world)
     plants = ("mujoco", "line") if args.plant == "both" else (args.plant,)
-    work = [(n, p) for p in plants for n in names if experiments.count_trials(n, 1, p, world)]
+    counts = {
+        (n, p): experiments.count_trials(n, args.trials, p, world) for p in plants for n in names
+    }
+    work = [key for key, count in counts.items() if count]
     if not work:
         raise ValueError(f"{', '.join(names)}: nothing to run on the {args.plant} plant")
-    total = sum(experiments.count_trials(n, args.trials, p, world) for n, p in work)
+    total = sum(counts.values())
     results = {}
     # The report is measured from the bags, as a robot's recordings would be; without
     # --no-bags they stay in out/bags for `tactile-grasp analyze`.

@@ -39,10 +39,9 @@ class MujocoGripperPlant:
         for q in (q0_left, q0_right):
             if not servo.lower_limit <= q <= servo.upper_limit:
                 raise ValueError(f"initial finger position {q} m: outside the joint limits")
-        scene.validate()
+        self.model = build_model(scene)  # validates the scene
         scene.check_placement(q0_left, q0_right)
         self.scene = scene
-        self.model = build_model(scene)
         self.data = mujoco.MjData(self.model)
         self._joints = [self.model.joint(f"gripper_{f}_finger_joint") for f in FINGERS]
         self._cells = [self.model.joint(f"{f}_load_cell") for f in FINGERS]

@@ -297,6 +297,20 @@ def _pictures(
     return lines, None
 
 
+def _section(heading: str, intro: str, table: str, figure: tuple[str, Path] | None = None):
+    """A report section's markdown lines: heading, introduction, table, figure (alt, path)."""
+    lines = [f"## {heading}", "", intro, "", table, ""]
+    if figure is not None:
+        lines += [f"![{figure[0]}]({figure[1]})", ""]
+    return lines
+
+
+def judged_goal(setup) -> float | None:
+    """The goal a run's bag is measured against: None for this package's core, whose bag
+    records its grasp state (and goals); the setup's goal for the others, which record none."""
+    return None if setup.controller == "tactile" else setup.goal_force
+
+
 def _world_lines(world: World) -> list[str]:
     return [
         f"- placement: object surface {world.clearance * 1e3:.1f} mm from the near finger's "
@@ -323,8 +337,7 @@ def write_report(
     folder = out / "figures"
     folder.mkdir(parents=True, exist_ok=True)
     setups = {t.name: t.run.setup for r in results.values() for t in r.trials}
-    # Only the core's runs record a grasp state; the others are judged against their goal.
-    goals = [setups[n].goal_force if "/tactile/" not in n else None for n in bags]
+    goals = [judged_goal(setups[n]) for n in bags]
     with ProcessPoolExecutor(max(1, min(jobs, os.cpu_count() or 1))) as pool:
         analysed = dict(zip(bags, pool.map(analyse_bag, bags.values(), goals), strict=True))
 
@@ -354,18 +367,15 @@ def write_report(
     ]
     rows = calibration_rows(results, analysed)
     if rows:
-        parts += [
-            "## Calibration: the paper's experiment 1 and Table II",
-            "",
+        parts += _section(
+            "Calibration: the paper's experiment 1 and Table II",
             "The paper's open-loop column against JTC, its tactile column against both "
             "tactile controllers. Experiment 1 is the held diameter of the tape roll (the "
             "paper measured it after closing the gripper); experiment 2 the object's "
             "displacement. *within 2 sd*: the simulated mean lies within the paper's mean ± 2 "
             "of its standard deviations.",
-            "",
             calibration_table(rows),
-            "",
-        ]
+        )
     for plant in plants:
         label = PLANT_LABELS[plant]
         r = results.get(("experiment1", plant))
@@ -376,18 +386,14 @@ def write_report(
                 f"Experiment 1 ({label}): tape roll, centred",
                 GOAL_FORCE,
             )
-            parts += [
-                f"## Experiment 1 ({label}): squeezing the tape roll",
-                "",
+            parts += _section(
+                f"Experiment 1 ({label}): squeezing the tape roll",
                 f"Nominal diameter {PAPER['experiment1']['nominal']} mm. The held diameter "
                 "is the gap between the fingertips at the end of the grasp; after release "
                 "the elastic part springs back (MuJoCo's bodies are rigid: all of it).",
-                "",
                 experiment1_table(r, analysed),
-                "",
-                f"![experiment 1, {label}]({fig.relative_to(out)})",
-                "",
-            ]
+                (f"experiment 1, {label}", fig.relative_to(out)),
+            )
         r = results.get(("experiment2", plant))
         if r is not None:
             seed = typical_seed(r, "tape_roll")
@@ -398,18 +404,14 @@ def write_report(
                 "median of this controller's trials; paper's Fig. 4)",
                 GOAL_FORCE,
             )
-            parts += [
-                f"## Experiment 2 ({label}): object placed towards one finger (Table II)",
-                "",
+            parts += _section(
+                f"Experiment 2 ({label}): object placed towards one finger (Table II)",
                 "Displacement of the object's centre during the grasp, in mm, and the travel "
                 "of the first finger between its contact and force closure: what a robot's "
                 "bag shows when nothing measures the object.",
-                "",
                 experiment2_table(r, analysed),
-                "",
-                f"![experiment 2, {label}]({fig.relative_to(out)})",
-                "",
-            ]
+                (f"experiment 2, {label}", fig.relative_to(out)),
+            )
         r = results.get(("experiment3", plant))
         if r is not None:
             fig = _figure(
@@ -419,34 +421,26 @@ def write_report(
                 f"{DISTURBANCE_WINDOW[0]:.0f} s",
                 None,
             )
-            parts += [
-                f"## Experiment 3 ({label}): holding a force under disturbances",
-                "",
+            parts += _section(
+                f"Experiment 3 ({label}): holding a force under disturbances",
                 f"This controller in HOLD mode, goal 1 N, stepped to 2 N at {STEP_TIME:.0f} s, "
                 "then random pushes on the object. Overshoot and settling are judged on the "
                 "50 ms moving average of the measured forces, before the pushes. The baseline "
                 "has no force goal and the authors' logic holds its command once it has "
                 "succeeded, so neither has this experiment.",
-                "",
                 experiment3_table(r, analysed),
-                "",
-                f"![experiment 3, {label}]({fig.relative_to(out)})",
-                "",
-            ]
+                (f"experiment 3, {label}", fig.relative_to(out)),
+            )
     r = results.get(("lift", "mujoco"))
     if r is not None:
-        parts += [
-            "## Grasp and lift (MuJoCo)",
-            "",
+        parts += _section(
+            "Grasp and lift (MuJoCo)",
             f"Placed as in experiment 2; {LIFT_START:.0f} s after the goal the gripper rises "
-            "0.10 m at "
-            "0.1 m/s (1 m/s² ramps) and holds 3 s. Held: the point of the object that was "
-            "between the fingers stays within 5 mm of them. Slip capped at 100 mm (fallen). "
-            "The pads' friction is 1, so a grasp force f carries 2 f of weight.",
-            "",
+            "0.10 m at 0.1 m/s (1 m/s² ramps) and holds 3 s. Held: the point of the object "
+            "that was between the fingers stays within 5 mm of them. Slip capped at 100 mm "
+            "(fallen). The pads' friction is 1, so a grasp force f carries 2 f of weight.",
             lift_table(r),
-            "",
-        ]
+        )
     pictures_lines, why_not = _pictures(results, folder, out, pictures)
     parts += ["## Pictures (MuJoCo)", ""]
     if why_not:

@@ -56,9 +56,7 @@ def simulate(setup: GraspSetup, out: Path, name: str, pictures: bool = False) ->
     """Runs `setup`, writes out/bags/<name>.bag and out/<name>.png (and the pictures)."""
     run = run_grasp(setup)
     bag = write_bag(run, Path(out) / "bags" / f"{name}.bag")
-    # Only the core's runs record a grasp state; the others are judged against the goal.
-    goal = setup.goal_force if setup.controller != "tactile" else None
-    analysed = report.analyse_bag(bag, goal)
+    analysed = report.analyse_bag(bag, report.judged_goal(setup))
     figure = figures.figure_grasp(
         analysed.grasp,
         analysed.events,
