@@ -26,7 +26,15 @@ stiffness: 1000.0        # N/m, object stiffness k: styrofoam 800, tape roll 100
 noise_threshold: 0.21    # N, f_theta: contact above it (paper, from Table I's maxima)
 mode: finish             # finish: succeed once settled on the goals; hold: hold until told
 
-# Contact detection.
+# Contact detection. First touch by a CUSUM (beyond the paper; `threshold` is the paper's one
+# sample above noise_threshold): its drift and threshold are derived from the noise and the
+# false-alarm budget, see README "How the controller decides".
+contact_detection: cusum       # cusum or threshold
+noise_sigma: 0.045             # N, long-run standard deviation of one sensor's noise (calibration)
+contact_min_force: 0.1         # N, the smallest push found quickly (the CUSUM's design step)
+false_alarms_per_hour: 0.05    # 1/h per sensor on noise alone (one per 20 h)
+sensor_rate: 100.0             # Hz, the tactile publisher's rate
+reapproach_distance: 0.00025   # m, a finger that lost contact closes at most this far past where it first touched
 release_threshold: 0.05  # N, contact released below it (hysteresis, < noise_threshold; ~2 sigma of the noise)
 contact_samples: 1       # consecutive new samples above f_theta for contact (paper: 1)
 release_samples: 5       # consecutive new samples below release_threshold for release (50 ms at 100 Hz)

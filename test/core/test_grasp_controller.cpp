@@ -129,6 +129,7 @@ TEST(GraspController, GoalsAreClampedToTheMaximumForce) {
 
 TEST(GraspController, ContactLostInPhaseTwoResumesTheTrajectoryGradually) {
   auto p = tgc_test::gripperParameters();
+  p.reapproach_distance = std::numeric_limits<double>::infinity();  // the paper's: unbounded
   Driver d(p);
   d.traj.setConstant(0.01);  // the trajectory wants to be closed
   d.q.setConstant(0.03);
@@ -149,6 +150,52 @@ TEST(GraspController, ContactLostInPhaseTwoResumesTheTrajectoryGradually) {
   }
   d.run(static_cast<int>(0.03 / p.rejoin_speed * 1000), {0.0, 0.0});
   EXPECT_DOUBLE_EQ(d.controller.command()(0), 0.01);
+}
+
+// A light touch that is lost (the object slid away while the late samples arrived) lets the
+// finger close again only reapproach_distance past where it was when the touch's first sample
+// was taken, not where it was when the sample arrived; it retreats there at rejoin_speed.
+TEST(GraspController, LostTouchReapproachesOnlyToWhereTheTouchBeganPlusTheBound) {
+  auto p = tgc_test::gripperParameters();
+  ASSERT_EQ(p.contact_detection, core::ContactDetection::kCusum);
+  p.reapproach_distance = 0.0005;
+  core::GraspController controller(p, tgc_test::gripperUrdf());
+  Eigen::VectorXd q = Eigen::VectorXd::Constant(2, 0.03), traj = q;
+  controller.start(0.0, q);
+  const double latency = 0.05, speed = 0.01;  // s, m/s closing
+  std::vector<core::TactileSample> samples(2, core::TactileSample{0.0, -1.0});
+  double touch_q = NAN;  // where the left finger was when the first touching sample was taken
+  std::vector<std::pair<double, double>> taken;  // (stamp, force) in flight
+  double t = 0.0;
+  auto cycle = [&](double force_left) {
+    t += 0.001;
+    traj.setConstant(std::max(0.0, 0.03 - speed * t));
+    if (std::lround(t * 1000) % 10 == 0) taken.emplace_back(t, force_left);
+    while (!taken.empty() && taken.front().first <= t - latency) {
+      samples[0] = {taken.front().second, taken.front().first};
+      samples[1] = {0.0, taken.front().first};
+      taken.erase(taken.begin());
+    }
+    q = controller.update(t, 0.001, q, traj, samples);  // an ideal servo
+  };
+  // Touch at t = 0.2 s (q = 28 mm): 0.5 N while the finger pushes, felt 50 ms later.
+  while (t < 0.2 - 1e-9) cycle(0.0);
+  touch_q = q(0);
+  while (controller.status().sensors[0].phase == core::Phase::kTrajectory) cycle(0.5);
+  const double detected_q = q(0);
+  EXPECT_LT(detected_q, touch_q - 0.0004);  // it went on closing while the samples travelled
+  // The object slides away: nothing is felt any more. Released, the finger goes back to
+  // 0.5 mm past the touch, at rejoin_speed, and stays there while the trajectory closes.
+  for (int i = 0; i < 2000; ++i) {
+    const double before = q(0);
+    cycle(0.0);
+    EXPECT_LE(std::abs(q(0) - before), p.rejoin_speed * 0.001 + 1e-12);
+  }
+  EXPECT_EQ(controller.status().joints[0].phase, core::Phase::kTrajectory);
+  EXPECT_NEAR(q(0), touch_q - 0.0005, 1e-4);
+  EXPECT_LT(traj(0), q(0) - 0.01);  // the trajectory went on closing
+  // The other finger, never in contact, followed its trajectory.
+  EXPECT_DOUBLE_EQ(q(1), traj(1));
 }
 
 TEST(GraspController, ContactLostInPhaseThreeDropsToHoldingWithoutSqueezing) {

@@ -143,9 +143,10 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--object", choices=sorted(OBJECTS), default="tape_roll")
     g.add_argument(
         "--controller",
-        choices=("tactile", "baseline", "authors"),
+        choices=("tactile", "paper", "baseline", "authors"),
         default="tactile",
-        help="this package's core, the trajectory alone, or the paper's own logic",
+        help="this package's core (paper: in the paper's configuration), the trajectory alone, "
+        "or the paper's own logic",
     )
     g.add_argument("--offset", type=float, default=0.0, help="m, towards the left finger")
     g.add_argument(

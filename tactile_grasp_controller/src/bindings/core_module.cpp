@@ -4,6 +4,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "tactile_grasp_controller/core/contact_detector.h"
+#include "tactile_grasp_controller/core/cusum.h"
 #include "tactile_grasp_controller/core/grasp_controller.h"
 #include "tactile_grasp_controller/core/gripper_plant.h"
 
@@ -70,6 +72,9 @@ PYBIND11_MODULE(_core, m) {
       .value("GEOMETRIC", ClosurePredicate::kGeometric)
       .value("ALL_SENSORS", ClosurePredicate::kAllSensors)
       .value("SUBSETS", ClosurePredicate::kSubsets);
+  py::enum_<ContactDetection>(m, "ContactDetection")
+      .value("THRESHOLD", ContactDetection::kThreshold)
+      .value("CUSUM", ContactDetection::kCusum);
   py::enum_<GraspOutcome>(m, "GraspOutcome")
       .value("RUNNING", GraspOutcome::kRunning)
       .value("SUCCEEDED", GraspOutcome::kSucceeded)
@@ -148,6 +153,13 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("joints", &GraspParameters::joints)
       .def_readwrite("sensors", &GraspParameters::sensors)
       .def_readwrite("tuning", &GraspParameters::tuning)
+      .def_readwrite("contact_detection", &GraspParameters::contact_detection)
+      .def_readwrite("noise_sigma", &GraspParameters::noise_sigma)
+      .def_readwrite("contact_min_force", &GraspParameters::contact_min_force)
+      .def_readwrite("false_alarms_per_hour", &GraspParameters::false_alarms_per_hour)
+      .def_readwrite("sensor_rate", &GraspParameters::sensor_rate)
+      .def_readwrite("reapproach_distance", &GraspParameters::reapproach_distance)
+      .def_readwrite("rejoin_speed", &GraspParameters::rejoin_speed)
       .def_readwrite("release_threshold", &GraspParameters::release_threshold)
       .def_readwrite("contact_samples", &GraspParameters::contact_samples)
       .def_readwrite("release_samples", &GraspParameters::release_samples)
@@ -164,6 +176,37 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("friction_coefficient", &GraspParameters::friction_coefficient)
       .def_readwrite("torsion_coefficient", &GraspParameters::torsion_coefficient)
       .def_readwrite("friction_cone_edges", &GraspParameters::friction_cone_edges);
+
+  py::class_<CusumDesign>(m, "CusumDesign")
+      .def_readonly("drift", &CusumDesign::drift)
+      .def_readonly("threshold", &CusumDesign::threshold)
+      .def_readonly("false_alarm_arl", &CusumDesign::false_alarm_arl)
+      .def_readonly("delay", &CusumDesign::delay);
+  m.def("design_cusum", &designCusum, py::arg("sigma"), py::arg("min_force"), py::arg("rate"),
+        py::arg("false_alarms_per_hour"),
+        "The CUSUM of contact_detection: cusum for these parameters (cusum.h).");
+  m.def("cusum_average_run_length", &cusumAverageRunLength, py::arg("mean"), py::arg("sigma"),
+        py::arg("drift"), py::arg("threshold"), "Siegmund's approximation, in samples.");
+  m.def(
+      "count_contacts",
+      [](const GraspParameters& p, const std::vector<double>& forces) {
+        // The controller's own detector on a recording of one sensor, sampled at sensor_rate:
+        // how often it declares contact (each onset once, as a grasp would see it).
+        checkParameters(p);
+        ContactDetector detector;
+        detector.configure(contactDetectorConfig(p));
+        std::size_t onsets = 0;
+        for (std::size_t i = 0; i < forces.size(); ++i) {
+          const double t = static_cast<double>(i) / p.sensor_rate;
+          if (detector.update(t, TactileSample{forces[i], t}).contact) {
+            ++onsets;
+            detector.reset();  // noticed: the detector starts again, as a new grasp would
+          }
+        }
+        return onsets;
+      },
+      py::arg("parameters"), py::arg("forces"),
+      "Contacts the controller's detector declares on one sensor's samples (sensor_rate).");
 
   m.def("parameters_from_yaml", &parametersFromYaml, py::arg("yaml_text"));
   m.def("parameters_from_yaml_file", &parametersFromYamlFile, py::arg("path"));

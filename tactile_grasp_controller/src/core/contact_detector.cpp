@@ -1,6 +1,7 @@
 #include "tactile_grasp_controller/core/contact_detector.h"
 
 #include <cmath>
+#include <limits>
 
 namespace tactile_grasp_controller::core {
 namespace {
@@ -27,6 +28,7 @@ const char* toString(SampleRejection rejection) {
 
 void ContactDetector::configure(const Config& config) {
   config_ = config;
+  cusum_.configure(config.cusum_drift, config.cusum_threshold);
   last_seen_stamp_ = last_accepted_stamp_ = last_arrival_ = first_update_ = -1.0;
   status_ = ContactStatus{};
   reset();
@@ -36,9 +38,11 @@ void ContactDetector::reset() {
   // A new grasp forgets contact, never the sensor's history: a sample taken before the reset is
   // not new afterwards, and freshness goes on from the last arrival.
   status_.contact = false;
+  status_.onset_stamp = std::numeric_limits<double>::quiet_NaN();
   status_.new_sample = false;
   above_count_ = 0;
   below_count_ = 0;
+  cusum_.reset();
 }
 
 const ContactStatus& ContactDetector::update(double now, const TactileSample& sample) {
@@ -70,6 +74,7 @@ const ContactStatus& ContactDetector::update(double now, const TactileSample& sa
         status_.new_sample = true;
         status_.force = sample.force;
         if (sample.force > config_.noise_threshold) {
+          if (above_count_ == 0) streak_start_ = sample.stamp;
           ++above_count_;
           below_count_ = 0;
         } else if (sample.force < config_.release_threshold) {
@@ -80,8 +85,21 @@ const ContactStatus& ContactDetector::update(double now, const TactileSample& sa
           above_count_ = 0;
           below_count_ = 0;
         }
-        if (!status_.contact && above_count_ >= config_.contact_samples) status_.contact = true;
-        if (status_.contact && below_count_ >= config_.release_samples) status_.contact = false;
+        if (!status_.contact) {
+          if (config_.detection == ContactDetection::kCusum) {
+            if (cusum_.statistic() == 0.0) change_point_ = sample.stamp;
+            status_.contact = cusum_.update(sample.force);
+            status_.onset_stamp = change_point_;
+          } else {
+            status_.contact = above_count_ >= config_.contact_samples;
+            status_.onset_stamp = streak_start_;
+          }
+          if (!status_.contact) status_.onset_stamp = std::numeric_limits<double>::quiet_NaN();
+        } else if (below_count_ >= config_.release_samples) {
+          status_.contact = false;
+          status_.onset_stamp = std::numeric_limits<double>::quiet_NaN();
+          cusum_.reset();  // the next touch is new evidence
+        }
       }
     }
   }

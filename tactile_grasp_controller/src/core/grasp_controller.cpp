@@ -37,6 +37,24 @@ void copyFreshness(const ContactStatus& in, SensorStatus& out) {
 
 }  // namespace
 
+ContactDetector::Config contactDetectorConfig(const GraspParameters& p) {
+  ContactDetector::Config config;
+  config.noise_threshold = p.tuning.noise_threshold;
+  config.release_threshold = p.release_threshold;
+  config.contact_samples = p.contact_samples;
+  config.release_samples = p.release_samples;
+  config.timeout = p.sensor_timeout;
+  config.max_stamp_skew = p.max_stamp_skew;
+  config.detection = p.contact_detection;
+  if (config.detection == ContactDetection::kCusum) {
+    const CusumDesign design =
+        designCusum(p.noise_sigma, p.contact_min_force, p.sensor_rate, p.false_alarms_per_hour);
+    config.cusum_drift = design.drift;
+    config.cusum_threshold = design.threshold;
+  }
+  return config;
+}
+
 GraspController::GraspController(const GraspParameters& parameters, const std::string& urdf_xml)
     : parameters_(checked(parameters)),
       tuning_(parameters.tuning),
@@ -47,13 +65,7 @@ GraspController::GraspController(const GraspParameters& parameters, const std::s
   law_.configure(n, nj, parameters_.jacobian_damping);
 
   detectors_.resize(n);
-  ContactDetector::Config config;
-  config.noise_threshold = tuning_.noise_threshold;
-  config.release_threshold = parameters_.release_threshold;
-  config.contact_samples = parameters_.contact_samples;
-  config.release_samples = parameters_.release_samples;
-  config.timeout = parameters_.sensor_timeout;
-  config.max_stamp_skew = parameters_.max_stamp_skew;
+  const ContactDetector::Config config = contactDetectorConfig(parameters_);
   for (auto& detector : detectors_) detector.configure(config);
 
   joint_sensors_.resize(nj);
@@ -80,6 +92,9 @@ GraspController::GraspController(const GraspParameters& parameters, const std::s
   rejoining_.assign(nj, 0);
   clamp_direction_.assign(nj, 0);
   hold_ = command_ = last_command_ = q_measured_ = Eigen::VectorXd::Zero(nj);
+  first_contact_q_ = first_contact_along_ = Eigen::VectorXd::Zero(nj);
+  history_q_ = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nj), kHistory);
+  history_t_ = Eigen::VectorXd::Zero(kHistory);
   status_.sensors.resize(n);
   status_.joints.resize(nj);
 }
@@ -105,6 +120,8 @@ void GraspController::start(double now, const Eigen::VectorXd& q_measured) {
   std::fill(active_joint_.begin(), active_joint_.end(), 0);
   std::fill(rejoining_.begin(), rejoining_.end(), 0);
   hold_ = q_measured;
+  first_contact_along_.setZero();
+  first_contact_pending_ = 0;
   command_ = q_measured;
   last_command_ = q_measured;
   closure_dirty_ = false;
@@ -147,6 +164,7 @@ const Eigen::VectorXd& GraspController::update(double now, double dt,
     return command_;
   }
   q_measured_ = q_measured;
+  recordHistory(now);
 
   detectContacts(now, samples);
   // Kinematics only where they are used: force control, a closure request, a back-off. Phase I
@@ -154,10 +172,11 @@ const Eigen::VectorXd& GraspController::update(double now, double dt,
   bool overload = false;
   for (const auto& sensor : status_.sensors) overload = overload || sensor.overload;
   if (closure_retry_in_ > 0 && --closure_retry_in_ == 0) closure_dirty_ = contact_mask_ != 0;
-  if (force_control_mask_ != 0 || closure_dirty_ || overload) {
+  if (force_control_mask_ != 0 || closure_dirty_ || overload || first_contact_pending_ != 0) {
     kinematics_.update(q_measured_);
     for (std::size_t s = 0; s < detectors_.size(); ++s) normals_.col(s) = kinematics_.normal(s);
   }
+  recordFirstContacts();
   evaluateForceClosure();
   computeCommands(dt, q_trajectory);
   applyEnvelope(dt);
@@ -189,6 +208,7 @@ void GraspController::detectContacts(double now, const std::vector<TactileSample
       status_.events |= kEventContact;
       contact_mask_ |= 1ull << s;
       closure_dirty_ = true;
+      first_contact_pending_ |= 1ull << s;
       // Phase II: every phase-I joint of this chain stops where it is.
       for (int j : kinematics_.chainJoints(s)) {
         if (status_.joints[j].phase == Phase::kTrajectory) {
@@ -236,6 +256,49 @@ void GraspController::refreshJointPhases() {
     if (joint.phase != Phase::kTrajectory && phase == Phase::kTrajectory) rejoining_[j] = 1;
     joint.phase = phase;
   }
+}
+
+void GraspController::recordHistory(double now) {
+  history_q_.col(history_next_) = q_measured_;
+  history_t_(history_next_) = now;
+  history_next_ = (history_next_ + 1) % kHistory;
+  if (history_size_ < kHistory) ++history_size_;
+}
+
+// The first contact of the grasp on each joint's chains: where the joint was when the
+// contact's first sample was taken (the newest recorded cycle not after its stamp; the oldest
+// one if the stamp is older than the history, the current one if it is not finite) and how
+// far the sensor moves along its normal per unit of joint motion (kinematics of this cycle).
+void GraspController::recordFirstContacts() {
+  if (first_contact_pending_ == 0) return;
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    if (!has(first_contact_pending_, s)) continue;
+    const double onset = detectors_[s].status().onset_stamp;
+    int column = (history_next_ + kHistory - 1) % kHistory;  // this cycle
+    if (std::isfinite(onset)) {
+      for (int k = 0; k < history_size_; ++k) {
+        column = (history_next_ + kHistory - 1 - k) % kHistory;
+        if (history_t_(column) <= onset) break;
+      }
+    }
+    const auto rows = kinematics_.jacobian().middleRows<3>(3 * static_cast<Eigen::Index>(s));
+    for (int j : kinematics_.chainJoints(s)) {
+      if (first_contact_along_(j) != 0.0) continue;  // an earlier contact of the grasp holds
+      first_contact_q_(j) = history_q_(j, column);
+      first_contact_along_(j) = rows.col(j).dot(normals_.col(s));
+    }
+  }
+  first_contact_pending_ = 0;
+}
+
+// The trajectory command of a phase-I joint that had contact in this grasp, cut at
+// reapproach_distance past its first contact (the rejoin rate limit then applies).
+double GraspController::reapproachLimit(std::size_t j, double wanted) const {
+  const double along = first_contact_along_(j);
+  if (!std::isfinite(parameters_.reapproach_distance) || std::abs(along) < 1e-9) return wanted;
+  const double into = (wanted - first_contact_q_(j)) * along;  // m pushed past first contact
+  if (into <= parameters_.reapproach_distance) return wanted;
+  return first_contact_q_(j) + parameters_.reapproach_distance / along;
 }
 
 bool GraspController::predicateHolds(std::uint64_t mask) const {
@@ -354,7 +417,8 @@ void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajec
     }
     switch (joint.phase) {
       case Phase::kTrajectory:
-        command_(j) = std::isfinite(q_trajectory(j)) ? q_trajectory(j) : last_command_(j);
+        command_(j) = std::isfinite(q_trajectory(j)) ? reapproachLimit(j, q_trajectory(j))
+                                                     : last_command_(j);
         break;
       case Phase::kContact:
         command_(j) = hold_(j);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
@@ -141,6 +142,17 @@ std::vector<ParameterError> validate(const GraspParameters& p) {
   check.range("release_threshold", p.release_threshold, 0.0, p.tuning.noise_threshold, true);
   if (p.release_threshold >= p.tuning.noise_threshold) {
     check.fail("release_threshold", "must be below noise_threshold (hysteresis)");
+  }
+  if (p.contact_detection != ContactDetection::kThreshold &&
+      p.contact_detection != ContactDetection::kCusum) {
+    check.fail("contact_detection", "must be threshold or cusum");
+  }
+  check.range("noise_sigma", p.noise_sigma, 0.0, ParameterLimits::kMaxForce, false);
+  check.range("contact_min_force", p.contact_min_force, 0.0, ParameterLimits::kMaxForce, false);
+  check.range("false_alarms_per_hour", p.false_alarms_per_hour, 0.0, 3.6e6, false);
+  check.range("sensor_rate", p.sensor_rate, 0.0, 1.0e5, false);
+  if (p.reapproach_distance != std::numeric_limits<double>::infinity()) {
+    check.range("reapproach_distance", p.reapproach_distance, 0.0, 1.0, true);
   }
   check.range("contact_samples", p.contact_samples, 1, ParameterLimits::kMaxSamples, true);
   check.range("release_samples", p.release_samples, 1, ParameterLimits::kMaxSamples, true);
@@ -317,6 +329,22 @@ const std::map<std::string, FieldReader>& fieldReaders() {
            "noise_threshold", [](P & p) -> auto& { return p.tuning.noise_threshold; })},
       {"mode", named<ForceControlMode>(
                    "mode", parseForceControlMode, [](P & p) -> auto& { return p.tuning.mode; })},
+      {"contact_detection", named<ContactDetection>(
+                                "contact_detection", parseContactDetection,
+                                [](P & p) -> auto& { return p.contact_detection; })},
+      {"noise_sigma", plain<double>(
+                          "noise_sigma", [](P & p) -> auto& { return p.noise_sigma; })},
+      {"contact_min_force",
+       plain<double>(
+           "contact_min_force", [](P & p) -> auto& { return p.contact_min_force; })},
+      {"false_alarms_per_hour",
+       plain<double>(
+           "false_alarms_per_hour", [](P & p) -> auto& { return p.false_alarms_per_hour; })},
+      {"sensor_rate", plain<double>(
+                          "sensor_rate", [](P & p) -> auto& { return p.sensor_rate; })},
+      {"reapproach_distance",
+       plain<double>(
+           "reapproach_distance", [](P & p) -> auto& { return p.reapproach_distance; })},
       {"release_threshold",
        plain<double>(
            "release_threshold", [](P & p) -> auto& { return p.release_threshold; })},

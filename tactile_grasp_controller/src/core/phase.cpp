@@ -36,6 +36,10 @@ const char* toString(ContactModel model) {
   return model == ContactModel::kSoftFinger ? "soft_finger" : "point_with_friction";
 }
 
+const char* toString(ContactDetection detection) {
+  return detection == ContactDetection::kCusum ? "cusum" : "threshold";
+}
+
 ForceControlMode parseForceControlMode(const std::string& text) {
   if (text == "hold") return ForceControlMode::kHold;
   if (text == "finish") return ForceControlMode::kFinish;
@@ -55,6 +59,12 @@ ContactModel parseContactModel(const std::string& text) {
   if (text == "point_with_friction") return ContactModel::kPointWithFriction;
   throw std::invalid_argument("contact_model '" + text +
                               "' is not one of: soft_finger, point_with_friction");
+}
+
+ContactDetection parseContactDetection(const std::string& text) {
+  if (text == "threshold") return ContactDetection::kThreshold;
+  if (text == "cusum") return ContactDetection::kCusum;
+  throw std::invalid_argument("contact_detection '" + text + "' is not one of: threshold, cusum");
 }
 
 }  // namespace tactile_grasp_controller::core

@@ -2,6 +2,10 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
+
+#include "tactile_grasp_controller/core/cusum.h"
+#include "tactile_grasp_controller/core/phase.h"
 
 namespace tactile_grasp_controller::core {
 
@@ -30,12 +34,18 @@ struct ContactStatus {
   bool invalid = false;  // the last accepted sample's force is NaN or infinite
   bool new_sample = false;
   double force = 0.0;          // N, last valid force (0 before any)
+  // s, stamp of the first sample of the evidence that declared the current contact: the first
+  // of the streak above the threshold, or the CUSUM's change point (its first sample after its
+  // statistic was last 0); NaN without contact
+  double onset_stamp = std::numeric_limits<double>::quiet_NaN();
   std::uint32_t rejected = 0;  // samples rejected since configure()
   SampleRejection last_rejection = SampleRejection::kNone;
 };
 
-// Contact needs `contact_samples` consecutive new samples above the noise threshold; release
-// needs `release_samples` consecutive new samples below the (lower) release threshold.
+// Contact, by `detection`: threshold, `contact_samples` consecutive new samples above the
+// noise threshold (the paper's); cusum, an alarm of a CUSUM on the new samples (cusum.h),
+// restarted whenever contact is released. Release, either way, needs `release_samples`
+// consecutive new samples below the release threshold.
 //
 // The one staleness rule of the project. A sample is new when its stamp differs from the one
 // seen last cycle; it is accepted when its stamp is finite, newer than the last accepted one,
@@ -54,6 +64,9 @@ class ContactDetector {
     int release_samples = 3;
     double timeout = 0.1;          // s
     double max_stamp_skew = 0.05;  // s, tolerated offset between the sender's clock and ours
+    ContactDetection detection = ContactDetection::kThreshold;
+    double cusum_drift = 0.05;     // N, subtracted from each sample (cusum)
+    double cusum_threshold = 0.3;  // N, alarm when the sum exceeds it (cusum)
   };
 
   // Non-real-time.
@@ -78,6 +91,9 @@ class ContactDetector {
   double first_update_ = -1.0;         // controller time of the first update after configure()
   int above_count_ = 0;
   int below_count_ = 0;
+  double streak_start_ = 0.0;  // stamp of the first sample of the streak above the threshold
+  double change_point_ = 0.0;  // stamp of the CUSUM's first sample since it was last 0
+  Cusum cusum_;
 };
 
 }  // namespace tactile_grasp_controller::core

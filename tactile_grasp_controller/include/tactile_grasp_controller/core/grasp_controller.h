@@ -15,7 +15,11 @@
 //
 // Lost contacts:
 //   - in II, the sensor's chain returns to I and resumes the trajectory, approaching it at
-//     rejoin_speed, so the finger closes again, slowly, until it touches;
+//     rejoin_speed, so the finger closes again, slowly, until it touches; it closes no further
+//     than reapproach_distance (along the sensor's normal) past where it was when the grasp's
+//     first contact on that chain began (the stamp of the evidence's first sample, not its
+//     late arrival), and retreats there at rejoin_speed if it is further in, so a light touch
+//     that was lost (the object slid away) cannot push the object further;
 //   - in III, force closure is broken: every phase-III chain drops to II holding its last
 //     command (never a larger force), and the chain that lost contact returns to I as above.
 //
@@ -95,6 +99,10 @@ struct GraspStatus {
   bool joint_state_invalid = false;
 };
 
+// The detector configuration of every sensor (the CUSUM designed from the parameters).
+// Non-real-time.
+ContactDetector::Config contactDetectorConfig(const GraspParameters& parameters);
+
 class GraspController {
  public:
   // At most this many sensors; the geometric predicate takes at most
@@ -142,6 +150,9 @@ class GraspController {
   void updateOutcome(double dt);
   bool windsUp(std::size_t sensor) const;
   void refreshJointPhases();
+  void recordFirstContacts();
+  void recordHistory(double now);
+  double reapproachLimit(std::size_t joint, double wanted) const;
 
   GraspParameters parameters_;
   ForceControlTuning tuning_;
@@ -163,6 +174,16 @@ class GraspController {
   // Per joint.
   std::vector<std::uint8_t> active_joint_, rejoining_;
   std::vector<std::int8_t> clamp_direction_;  // +1 / -1: a bound cut the command up / down
+  // Where each joint was when the grasp's first contact on one of its chains was detected,
+  // and how far that sensor moves along its normal per unit of the joint (0: not recorded).
+  Eigen::VectorXd first_contact_q_, first_contact_along_;
+  std::uint64_t first_contact_pending_ = 0;  // sensors whose first contact awaits kinematics
+  // The measured joint positions of the last kHistory cycles (a ring), to find where a joint
+  // was when a contact's first sample was taken.
+  static constexpr int kHistory = 1024;
+  Eigen::MatrixXd history_q_;
+  Eigen::VectorXd history_t_;
+  int history_next_ = 0, history_size_ = 0;
   Eigen::VectorXd hold_, command_, last_command_, q_measured_;
 
   // Force closure bookkeeping.

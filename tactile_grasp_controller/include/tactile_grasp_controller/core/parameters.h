@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -54,6 +55,13 @@ struct GraspParameters {
   ForceControlTuning tuning;
 
   // Contact detection.
+  // threshold: contact_samples samples above f_theta (the paper's); cusum: a CUSUM designed
+  // from noise_sigma, contact_min_force, sensor_rate and false_alarms_per_hour (cusum.h)
+  ContactDetection contact_detection = ContactDetection::kThreshold;
+  double noise_sigma = 0.045;            // N, the calibrated noise of one sample (cusum)
+  double contact_min_force = 0.1;        // N, the smallest touch to find quickly (cusum)
+  double false_alarms_per_hour = 0.05;   // 1/h per sensor, on noise alone (cusum)
+  double sensor_rate = 100.0;            // Hz, the sensors' sample rate (cusum)
   double release_threshold = 0.1;  // N, contact is released below it (hysteresis, < f_theta)
   int contact_samples = 1;         // consecutive new samples above f_theta to declare contact
   int release_samples = 3;         // consecutive new samples below release_threshold to release
@@ -74,6 +82,9 @@ struct GraspParameters {
   // m/s or rad/s, how fast a chain that lost contact in phase II returns to its trajectory:
   // slowly, so that the sensor's latency does not let it run into the object again
   double rejoin_speed = 0.01;
+  // m, how far past the position of its first contact a chain that lost contact may close
+  // again (measured along the sensor's normal); infinite: back onto the trajectory (paper's)
+  double reapproach_distance = std::numeric_limits<double>::infinity();
 
   // Force closure.
   ClosurePredicate closure_predicate = ClosurePredicate::kGeometric;

@@ -1,5 +1,5 @@
-// Enumerations shared by every part of the core: grasp phases, phase-III modes and the
-// force-closure predicate.
+// Enumerations shared by every part of the core: grasp phases, phase-III modes, contact
+// detection and the force-closure predicate.
 #pragma once
 
 #include <cstdint>
@@ -28,6 +28,12 @@ enum class ClosurePredicate : std::uint8_t {
   kSubsets = 2,     // every sensor of at least one configured subset is in contact
 };
 
+// How a sensor's first touch is found (ContactDetector).
+enum class ContactDetection : std::uint8_t {
+  kThreshold = 0,  // the paper's: contact_samples consecutive samples above f_theta
+  kCusum = 1,      // a CUSUM designed from noise_sigma and a false-alarm budget (cusum.h)
+};
+
 // Contact model used in the grasp matrix.
 enum class ContactModel : std::uint8_t {
   kSoftFinger = 0,         // the paper's B: three forces and the torsion about the normal
@@ -38,11 +44,13 @@ const char* toString(Phase phase);
 const char* toString(ForceControlMode mode);
 const char* toString(ClosurePredicate predicate);
 const char* toString(ContactModel model);
+const char* toString(ContactDetection detection);
 
 // Parsing from the names used in YAML and services; throw std::invalid_argument naming the
 // accepted values.
 ForceControlMode parseForceControlMode(const std::string& text);
 ClosurePredicate parseClosurePredicate(const std::string& text);
 ContactModel parseContactModel(const std::string& text);
+ContactDetection parseContactDetection(const std::string& text);
 
 }  // namespace tactile_grasp_controller::core

@@ -11,7 +11,7 @@ import numpy as np
 from rosbags.rosbag1 import Writer
 
 from tactile_grasp_controller import messages
-from tactile_grasp_controller.simulation.grasp import GraspRun, trajectory_at
+from tactile_grasp_controller.simulation.grasp import CORE_CONTROLLERS, GraspRun, trajectory_at
 
 JOINT_NAMES = ["gripper_left_finger_joint", "gripper_right_finger_joint"]
 SENSOR_NAMES = ["left", "right"]
@@ -72,7 +72,7 @@ def write_bag(run: GraspRun, path: Path) -> Path:
     partial = path.with_name(path.name + ".partial")
     if partial.exists():
         partial.unlink()
-    tactile = run.setup.controller == "tactile"
+    tactile = run.setup.controller in CORE_CONTROLLERS
 
     with Writer(partial) as writer:
         topics = _Topics(writer, store)

@@ -1,9 +1,11 @@
-"""The paper's three experiments (sec. IV) and a grasp-and-lift, on either simulated plant, each
-trial a seeded run of one of three controllers in the same world (world.py): the open-loop
-baseline (plain JTC), the authors' logic (authors_controller.py) and this package's core."""
+"""The paper's three experiments (sec. IV), a grasp-and-lift and the experiments beyond the
+paper, on either simulated plant, each trial a seeded run of a controller in the same world
+(world.py): the open-loop baseline (plain JTC), the authors' logic (authors_controller.py) and
+this package's core in the paper's configuration ("paper") and in its own ("tactile")."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
@@ -43,11 +45,11 @@ Q_OPEN = GraspSetup.q_open
 
 # What the paper reports, for the report's side-by-side tables.
 PAPER = {
-    "experiment1": {"baseline": (28.0, 1.5), "tactile": (47.0, 1.0), "nominal": 51.0},
+    "experiment1": {"baseline": (28.0, 1.5), "paper": (47.0, 1.0), "nominal": 51.0},
     "experiment2": {
-        "styrofoam": {"baseline": (15.8, 0.8), "tactile": (15.6, 0.8)},
-        "tape_roll": {"baseline": (12.3, 1.3), "tactile": (4.9, 1.9)},
-        "glass_bottle": {"baseline": (9.3, 0.7), "tactile": (1.6, 0.5)},
+        "styrofoam": {"baseline": (15.8, 0.8), "paper": (15.6, 0.8)},
+        "tape_roll": {"baseline": (12.3, 1.3), "paper": (4.9, 1.9)},
+        "glass_bottle": {"baseline": (9.3, 0.7), "paper": (1.6, 0.5)},
     },
 }
 
@@ -169,6 +171,38 @@ def experiment3_setups(trials: int, plant: str, world: World):
             )
 
 
+# Beyond the paper: first touch (issue 12, item 1). The tape roll placed as in experiment 2,
+# in the calibrated world and with the low table friction of the issue (static 0.30, kinetic
+# 0.25: the roll slides at about 0.12-0.14 N, below f_theta).
+FIRST_TOUCH_WORLDS = {
+    "calibrated": {},
+    "low_friction": {"friction_mean": 0.30, "friction_std": 0.0, "kinetic_ratio": 0.25 / 0.30},
+}
+FIRST_TOUCH_CONTROLLERS = ("paper", "authors", "tactile")
+FIRST_TOUCH_DURATION = 5.0  # s: both fingers are closed on the roll by 2 s
+
+
+def first_touch_setups(trials: int, plant: str, world: World):
+    """How far a light first touch pushes the tape roll: the paper's threshold against the
+    CUSUM and the bounded re-approach of this package's default."""
+    for variant, changes in FIRST_TOUCH_WORLDS.items():
+        trial_world = dataclasses.replace(world, **changes)
+        for controller in FIRST_TOUCH_CONTROLLERS:
+            for seed in range(1, trials + 1):
+                yield (
+                    f"tape_roll/{variant}/{controller}/seed{seed}",
+                    trial_setup(
+                        trial_world,
+                        plant,
+                        TAPE_ROLL,
+                        controller,
+                        seed,
+                        goal_force=GOAL_FORCE,
+                        duration=FIRST_TOUCH_DURATION,
+                    ),
+                )
+
+
 # Beyond the paper, in the lift experiment at GOAL_FORCE only: the box turned by a yaw, the
 # ball off the closing axis (the pose uncertainty of a real grasp).
 LIFT_EXTRA = ((BOX, {"yaw": 0.3}), (BALL, {"offset_across": 0.005}))
@@ -206,6 +240,7 @@ EXPERIMENTS = {
     "experiment2": experiment2_setups,
     "experiment3": experiment3_setups,
     "lift": lift_setups,
+    "first_touch": first_touch_setups,
 }
 
 

@@ -3,6 +3,7 @@ TIAGo gripper on an object, recorded at the control rate."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,9 +23,16 @@ SENSOR_FAULTS = {
     "nan": _core.LoadCellFault.NAN,
     "bias": _core.LoadCellFault.BIAS,
 }
-# The open-loop baseline (plain JTC), the authors' logic, this package's core: the order of
-# every table's columns.
-CONTROLLERS = ("baseline", "authors", "tactile")
+# The open-loop baseline (plain JTC), the authors' logic, this package's core in the paper's
+# configuration and in its own (config/tiago_gripper.yaml): the order of every table's columns.
+CONTROLLERS = ("baseline", "authors", "paper", "tactile")
+# Where this package's configuration goes beyond the paper, the paper's values: the "paper"
+# controller is the core with these put over config/tiago_gripper.yaml.
+PAPER_CONFIGURATION = {
+    "contact_detection": _core.ContactDetection.THRESHOLD,
+    "reapproach_distance": math.inf,
+}
+CORE_CONTROLLERS = ("paper", "tactile")
 # m, each sensing surface beyond its finger joint's position (the URDF's; both plants').
 FINGER_OFFSET = _core.PlantConfig().finger_offset
 PLANTS = ("line", "mujoco")  # the 1-D plant of the core, the MuJoCo scene
@@ -35,8 +43,9 @@ class GraspSetup:
     """What to grasp and how. Forces in N, lengths in m, times in s."""
 
     object: ObjectSpec | None
-    # "tactile" (this package's core), "baseline" (the trajectory alone, as plain JTC) or
-    # "authors" (the paper's own logic, authors_controller.py)
+    # "tactile" (this package's core), "paper" (the core in the paper's configuration),
+    # "baseline" (the trajectory alone, as plain JTC) or "authors" (the paper's own logic,
+    # authors_controller.py)
     controller: str = "tactile"
     offset: float = 0.0  # object centre, + towards the left finger
     offset_across: float = 0.0  # m, object centre across the closing axis (MuJoCo plant)
@@ -50,6 +59,9 @@ class GraspSetup:
     close_time: float = 2.0  # the trajectory closes from q_open to 0 in this time
     q_open: float = 0.044
     seed: int = 1
+    # Grasp parameters put over the controller's configuration (GraspParameters fields), e.g.
+    # {"contact_detection": _core.ContactDetection.THRESHOLD}
+    parameters: dict = field(default_factory=dict)
     goal_schedule: list[tuple[float, float]] = field(default_factory=list)  # (time, goal)
     disturbances: list[tuple[float, float, float]] = field(default_factory=list)  # (t0, t1, N)
     # Load-cell faults: (t0, t1, sensor 0 left | 1 right, kind of SENSOR_FAULTS, value: N of a
@@ -195,6 +207,11 @@ def trajectory_at(t: float, setup: GraspSetup) -> float:
 
 def make_parameters(setup: GraspSetup) -> _core.GraspParameters:
     parameters = _core.parameters_from_yaml_file(str(resources.gripper_config()))
+    overrides = {**(PAPER_CONFIGURATION if setup.controller == "paper" else {}), **setup.parameters}
+    for name, value in overrides.items():
+        if name in ("tuning", "sensors") or not hasattr(parameters, name):
+            raise ValueError(f"parameters: '{name}' is not a grasp parameter of this setup")
+        setattr(parameters, name, value)
     tuning = parameters.tuning
     if setup.kp is not None:
         tuning.kp = setup.kp
@@ -278,7 +295,7 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
     """Runs the grasp; deterministic for a given setup (seeded noise, synthetic time)."""
     setup.validate()
     plant = make_plant(setup)
-    tactile = setup.controller == "tactile"
+    tactile = setup.controller in CORE_CONTROLLERS
     controller = None
     if tactile:
         urdf = resources.gripper_urdf().read_text()

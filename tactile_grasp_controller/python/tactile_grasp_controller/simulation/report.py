@@ -1,5 +1,5 @@
 """The simulation report: the calibration against the paper, the experiments on both plants
-with the three controllers side by side, the lift, figures like the paper's Fig. 4 and pictures
+with the controllers side by side, the experiments beyond the paper, the lift, figures like the paper's Fig. 4 and pictures
 of the MuJoCo scene, in an output folder. Every grasp measure comes from the runs' bags through
 the bag analysis (`tactile_grasp_controller.analysis`), the same code that analyses a robot's
 recordings; the lift's hold, which no robot bag records, comes from the simulation's object
@@ -7,6 +7,7 @@ pose. Only the paper's numbers and the experiments' design come from here."""
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -17,9 +18,12 @@ import numpy as np
 
 from tactile_grasp_controller.analysis import figures, grasp_metrics, tables
 from tactile_grasp_controller.analysis.recording import Grasp, read_grasps
+from tactile_grasp_controller import _core
 from tactile_grasp_controller.simulation.experiments import (
     CONTROLLERS,
     DISTURBANCE_WINDOW,
+    FIRST_TOUCH_CONTROLLERS,
+    FIRST_TOUCH_WORLDS,
     GOAL_FORCE,
     KI_VALUES,
     LIFT_GOALS,
@@ -28,13 +32,17 @@ from tactile_grasp_controller.simulation.experiments import (
     STEP_TIME,
     ExperimentResult,
 )
+from tactile_grasp_controller.simulation.grasp import CORE_CONTROLLERS, GraspSetup, make_parameters
 from tactile_grasp_controller.simulation.world import World
 
 LABELS = {
     "baseline": "JTC (trajectory only)",
     "authors": "authors' logic",
+    "paper": "this core, paper's configuration",
     "tactile": "this controller",
 }
+# The controllers the calibration judges: those that run the paper's configuration.
+CALIBRATED = ("baseline", "authors", "paper")
 PLANT_LABELS = {"mujoco": "MuJoCo", "line": "1-D plant"}
 Results = dict[tuple[str, str], ExperimentResult]  # (experiment, plant) to its trials
 
@@ -103,12 +111,12 @@ def calibration_rows(results: Results, analysed: dict[str, Analysed]) -> list[di
     (the paper's controller is the authors' logic, and this one in the paper's configuration)."""
     cells: list[tuple[str, str, str, tuple[float, float], Measure]] = []
     e1 = PAPER["experiment1"]
-    for controller in CONTROLLERS:
-        paper = e1["baseline" if controller == "baseline" else "tactile"]
+    for controller in CALIBRATED:
+        paper = e1["baseline" if controller == "baseline" else "paper"]
         cells.append(("experiment1", "tape_roll", controller, paper, _held_diameter))
     for obj, paper_row in PAPER["experiment2"].items():
-        for controller in CONTROLLERS:
-            paper = paper_row["baseline" if controller == "baseline" else "tactile"]
+        for controller in CALIBRATED:
+            paper = paper_row["baseline" if controller == "baseline" else "paper"]
             cells.append(("experiment2", obj, controller, paper, _displacement))
     rows = []
     for experiment, obj, controller, paper, measure in cells:
@@ -152,7 +160,7 @@ def experiment1_table(result: ExperimentResult, analysed: dict[str, Analysed]) -
     ]
     for controller in CONTROLLERS:
         trials = [analysed[t.name].metrics for t in result.select(controller=controller)]
-        p = paper["baseline" if controller == "baseline" else "tactile"]
+        p = paper["baseline" if controller == "baseline" else "paper"]
         rows.append(
             f"| {LABELS[controller]} | {_pm([m.held_diameter for m in trials], 1e3)} | "
             f"{_pm([m.rest_diameter for m in trials], 1e3)} | {p[0]:.1f} ± {p[1]:.1f} |"
@@ -179,7 +187,7 @@ def experiment2_table(result: ExperimentResult, analysed: dict[str, Analysed]) -
             chosen = [analysed[t.name].metrics for t in trials if f"/{controller}/" in t.name]
             moved.append(_pm([abs(m.object_displacement) for m in chosen], 1e3))
             travel.append(_pm([m.travel_after_first_contact for m in chosen], 1e3))
-        pj, pt = paper["baseline"], paper["tactile"]
+        pj, pt = paper["baseline"], paper["paper"]
         rows.append(
             f"| {name} | {obj.mass * 1e3:.0f} g | {obj.stiffness:.0f} | {' | '.join(moved)} | "
             f"{pj[0]} ± {pj[1]} | {pt[0]} ± {pt[1]} | {' | '.join(travel)} |"
@@ -210,6 +218,66 @@ def experiment3_table(result: ExperimentResult, analysed: dict[str, Analysed]) -
             drift.append(_drift(a.grasp))
         rows.append(
             f"| {ki} | {_pm(overshoot, 100)} | {_pm(settling, 1, 2)} | {_pm(drift, 1e3, 2)} |"
+        )
+    return "\n".join(rows)
+
+
+def first_touch_table(result: ExperimentResult, analysed: dict[str, Analysed]) -> str:
+    """The tape roll's displacement per world variant and controller, and how many trials
+    pushed it more than 5 mm (a first touch that went unfelt until the other finger came)."""
+    head = " | ".join(f"{LABELS[c]} [mm]" for c in FIRST_TOUCH_CONTROLLERS)
+    rows = [
+        f"| table friction | {head} | pushed > 5 mm (same order) |",
+        "|" + " --- |" * (2 + len(FIRST_TOUCH_CONTROLLERS)),
+    ]
+    for variant in FIRST_TOUCH_WORLDS:
+        cells, misses = [], []
+        for controller in FIRST_TOUCH_CONTROLLERS:
+            moved = [
+                abs(analysed[t.name].metrics.object_displacement)
+                for t in result.select(w=variant, c=controller)
+            ]
+            cells.append(_pm(moved, 1e3, 2) + f" (max {max(moved) * 1e3:.1f})")
+            misses.append(f"{sum(m > 0.005 for m in moved)} of {len(moved)}")
+        label = variant.replace("_", " ")
+        rows.append(f"| {label} | {' | '.join(cells)} | {', '.join(misses)} |")
+    return "\n".join(rows)
+
+
+FALSE_CONTACT_HOURS = 10.0  # h of noise per sensor
+
+
+def false_contacts_table(world: World, seeds: int = 2) -> str:
+    """False contacts of each configuration's detector (the core's, through the bindings) on
+    FALSE_CONTACT_HOURS of the world's noise per sensor, at the world's sensor rate, against
+    the CUSUM's design (Siegmund's approximation)."""
+    samples = round(FALSE_CONTACT_HOURS * 3600 * world.sensor_rate)
+    rows = [
+        f"| configuration | detector | false contacts in {FALSE_CONTACT_HOURS:.0f} h, per "
+        "sensor | expected by design |",
+        "| --- | --- | --- | --- |",
+    ]
+    for controller in CORE_CONTROLLERS:
+        p = make_parameters(GraspSetup(None, controller=controller))
+        p.sensor_rate = world.sensor_rate
+        counts = [
+            _core.count_contacts(
+                p, np.random.default_rng(500 + s).normal(0, world.noise_std, samples).tolist()
+            )
+            for s in range(seeds)
+        ]
+        if p.contact_detection == _core.ContactDetection.CUSUM:
+            d = _core.design_cusum(
+                world.noise_std, p.contact_min_force, p.sensor_rate, p.false_alarms_per_hour
+            )
+            detector = f"CUSUM, drift {d.drift:.3f} N, threshold {d.threshold:.3f} N"
+            expected = f"{samples / d.false_alarm_arl:.2f}"
+        else:
+            detector = f"{p.contact_samples} sample above {p.tuning.noise_threshold} N"
+            tail = 0.5 * math.erfc(p.tuning.noise_threshold / (world.noise_std * math.sqrt(2)))
+            expected = f"{samples * tail:.1f}"
+        rows.append(
+            f"| {LABELS[controller]} | {detector} | {', '.join(map(str, counts))} | {expected} |"
         )
     return "\n".join(rows)
 
@@ -308,7 +376,7 @@ def _section(heading: str, intro: str, table: str, figure: tuple[str, Path] | No
 def judged_goal(setup) -> float | None:
     """The goal a run's bag is measured against: None for this package's core, whose bag
     records its grasp state (and goals); the setup's goal for the others, which record none."""
-    return None if setup.controller == "tactile" else setup.goal_force
+    return None if setup.controller in CORE_CONTROLLERS else setup.goal_force
 
 
 def _world_lines(world: World) -> list[str]:
@@ -348,11 +416,14 @@ def write_report(
     parts = [
         "# Simulated experiments",
         "",
-        "Three controllers on the simulated TIAGo gripper, each trial in the same world and "
+        "Four controllers on the simulated TIAGo gripper, each trial in the same world and "
         "with the same seeds: the open-loop baseline (the closing trajectory alone, as the "
         "stock JointTrajectoryController), the authors' logic as the paper describes it "
         "(`simulation/authors_controller.py`) and this package's controller core, through "
-        "its Python bindings, in the paper's configuration (`config/tiago_gripper.yaml`). "
+        "its Python bindings, in the paper's configuration (`config/tiago_gripper.yaml` "
+        "with the paper's threshold detection and unbounded re-approach: "
+        "`simulation/grasp.py` PAPER_CONFIGURATION) and in its own "
+        "(`config/tiago_gripper.yaml`). "
         "Plants: "
         + ", ".join(PLANT_LABELS[p] for p in plants)
         + " (README, *The two simulated plants*). Each cell is the mean ± standard deviation "
@@ -431,6 +502,30 @@ def write_report(
                 experiment3_table(r, analysed),
                 (f"experiment 3, {label}", fig.relative_to(out)),
             )
+    for plant in plants:
+        r = results.get(("first_touch", plant))
+        if r is None:
+            continue
+        parts += _section(
+            f"Beyond the paper: first touch ({PLANT_LABELS[plant]})",
+            "The tape roll placed as in experiment 2, goal 2 N, in the calibrated world and "
+            "with the issue's low table friction (static 0.30, kinetic 0.25). The paper's "
+            "fixed threshold misses a push below f_theta until the noise crosses it; this "
+            "controller finds it with a CUSUM and, when the roll slides away from a light "
+            "touch, re-approaches no further than `reapproach_distance` past where the touch "
+            "began, so the other finger pushes the roll back (README, *How the controller "
+            "decides*).",
+            first_touch_table(r, analysed),
+        )
+    if any(name == "first_touch" for name, _ in results):
+        parts += _section(
+            "Beyond the paper: false contacts on noise alone",
+            f"Each configuration's own detector (the core's) on {FALSE_CONTACT_HOURS:.0f} h "
+            f"of the world's noise per sensor (sd {world.noise_std} N, "
+            f"{world.sensor_rate:.0f} Hz), two sensors; expected: the fixed threshold's "
+            "Gaussian tail, the CUSUM's design rate.",
+            false_contacts_table(world),
+        )
     r = results.get(("lift", "mujoco"))
     if r is not None:
         parts += _section(
