@@ -32,7 +32,7 @@ mode: finish             # finish: succeed once settled on the goals; hold: hold
 contact_detection: cusum       # cusum or threshold
 noise_sigma: 0.045             # N, long-run standard deviation of one sensor's noise (calibration)
 contact_min_force: 0.1         # N, the smallest push found quickly (the CUSUM's design step)
-false_alarms_per_hour: 0.05    # 1/h per sensor on noise alone (one per 20 h)
+false_alarms_per_hour: 0.01    # 1/h per sensor on noise alone (one per 100 h)
 sensor_rate: 100.0             # Hz, the tactile publisher's rate
 reapproach_distance: 0.00025   # m, a finger that lost contact closes at most this far past where it first touched
 release_threshold: 0.05  # N, contact released below it (hysteresis, < noise_threshold; ~2 sigma of the noise)

@@ -4,6 +4,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from tactile_grasp_controller.simulation.grasp import CONTROLLERS
+
 from tactile_grasp_controller import cli
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -53,13 +55,13 @@ def test_experiment_report_with_tables_and_figures(tmp_path):
     assert cli.main([*args, "--out", str(tmp_path)]) == 0
     report = (tmp_path / "report.md").read_text()
     assert "| JTC (trajectory only) |" in report
-    assert "| authors' logic |" in report  # the three controllers side by side
+    assert "| authors' logic |" in report  # the controllers side by side
     assert "28.0 ± 1.5" in report  # the paper's number beside ours
     assert "## Calibration" in report
     assert "Pictures skipped: pictures not asked for" in report
     figure = tmp_path / "figures" / "experiment1_tape_roll_line.png"
     assert figure.read_bytes().startswith(PNG)
-    assert len(list((tmp_path / "bags").glob("*.bag"))) == 6
+    assert len(list((tmp_path / "bags").glob("*.bag"))) == 2 * len(CONTROLLERS)
 
 
 def test_the_lift_needs_the_mujoco_plant(tmp_path):

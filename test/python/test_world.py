@@ -107,7 +107,7 @@ def test_trials_of_different_experiments_never_share_a_name_or_a_bag(tmp_path):
         result = experiments.run_experiment(name, 1, None, "line", jobs=2, bags=tmp_path)
         names += [t.name for t in result.trials]
         bags += [t.bag for t in result.trials]
-    assert len(set(names)) == len(names) == 3 + 9
+    assert len(set(names)) == len(names) == 4 + 12  # the four controllers, three objects
     assert len(set(bags)) == len(bags) == len(list(tmp_path.glob("*.bag")))
     centred = experiments.run_experiment("experiment1", 1, None, "line").select(c="baseline")
     assert abs(centred[0].run.setup.offset) < 0.005  # experiment 1's roll stands centred
@@ -165,7 +165,7 @@ def test_the_mujoco_world_reproduces_table_two_and_experiment_one(calibration_ru
     """Every cell of the paper's configuration and of the open-loop baseline within the
     paper's mean +- 2 standard deviations (the claim of docs/simulation_calibration.md)."""
     rows = report.calibration_rows(*calibration_runs)
-    checked = [r for r in rows if r["controller"] in ("baseline", "tactile")]
+    checked = [r for r in rows if r["controller"] in ("baseline", "paper")]
     assert len(checked) == 8
     for row in checked:
         (mean, _, n), within = row["mujoco"]
@@ -194,7 +194,7 @@ def test_the_calibration_table_marks_a_cell_outside_the_paper(calibration_runs):
     rows = report.calibration_rows(results, analysed)
     table = report.calibration_table(rows)
     assert table.count("\n") == len(rows) + 1
-    assert "| experiment2 | glass_bottle | this controller | 1.6 ± 0.5 |" in table
+    assert "| experiment2 | glass_bottle | this core, paper's configuration | 1.6 ± 0.5 |" in table
     # A cell that does not fit is shown as such: the paper's numbers moved by 10 sigma.
     far = {**experiments.PAPER["experiment2"]["glass_bottle"], "baseline": (30.0, 0.1)}
     original = experiments.PAPER["experiment2"]["glass_bottle"]
@@ -282,7 +282,7 @@ def test_the_lift_table_reports_each_object_controller_and_goal():
         [line] = [v for k, v in rows.items() if k[0] == obj and k[3] == controller and k[4] == goal]
         return line.split("|")[7].strip()
 
-    for controller in ("authors' logic", "this controller"):
+    for controller in ("authors' logic", "this core, paper's configuration", "this controller"):
         assert held("glass_bottle", controller, "0.5") == "0 of 1"  # 2 x 0.5 N < 2.6 N
         assert held("glass_bottle", controller, "2.0") == "1 of 1"
         assert held("box", controller, "2.0") == "1 of 1"

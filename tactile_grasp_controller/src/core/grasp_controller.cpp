@@ -69,8 +69,12 @@ GraspController::GraspController(const GraspParameters& parameters, const std::s
   for (auto& detector : detectors_) detector.configure(config);
 
   joint_sensors_.resize(nj);
+  joint_sensor_mask_.assign(nj, 0);
   for (std::size_t s = 0; s < n; ++s) {
-    for (int j : kinematics_.chainJoints(s)) joint_sensors_[j].push_back(static_cast<int>(s));
+    for (int j : kinematics_.chainJoints(s)) {
+      joint_sensors_[j].push_back(static_cast<int>(s));
+      joint_sensor_mask_[j] |= 1ull << s;
+    }
   }
   for (const auto& subset : parameters_.closure_subsets) {
     std::uint64_t mask = 0;
@@ -90,8 +94,9 @@ GraspController::GraspController(const GraspParameters& parameters, const std::s
   normals_ = Eigen::MatrixXd::Zero(3, n);
   active_joint_.assign(nj, 0);
   rejoining_.assign(nj, 0);
+  reapproached_.assign(nj, 0);
   clamp_direction_.assign(nj, 0);
-  hold_ = command_ = last_command_ = q_measured_ = Eigen::VectorXd::Zero(nj);
+  hold_ = command_ = last_command_ = q_measured_ = trajectory_ = Eigen::VectorXd::Zero(nj);
   first_contact_q_ = first_contact_along_ = Eigen::VectorXd::Zero(nj);
   history_q_ = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nj), kHistory);
   history_t_ = Eigen::VectorXd::Zero(kHistory);
@@ -122,6 +127,8 @@ void GraspController::start(double now, const Eigen::VectorXd& q_measured) {
   hold_ = q_measured;
   first_contact_along_.setZero();
   first_contact_pending_ = 0;
+  touched_mask_ = 0;
+  std::fill(reapproached_.begin(), reapproached_.end(), 0);
   command_ = q_measured;
   last_command_ = q_measured;
   closure_dirty_ = false;
@@ -209,6 +216,7 @@ void GraspController::detectContacts(double now, const std::vector<TactileSample
       contact_mask_ |= 1ull << s;
       closure_dirty_ = true;
       first_contact_pending_ |= 1ull << s;
+      touched_mask_ |= 1ull << s;
       // Phase II: every phase-I joint of this chain stops where it is.
       for (int j : kinematics_.chainJoints(s)) {
         if (status_.joints[j].phase == Phase::kTrajectory) {
@@ -292,13 +300,24 @@ void GraspController::recordFirstContacts() {
 }
 
 // The trajectory command of a phase-I joint that had contact in this grasp, cut at
-// reapproach_distance past its first contact (the rejoin rate limit then applies).
-double GraspController::reapproachLimit(std::size_t j, double wanted) const {
+// reapproach_distance past its first contact (the rejoin rate limit then applies). Once the
+// joint is back within the cut and a sensor on another chain touches, or every sensor has
+// touched in this grasp, the object is held or bounded from the other sides and cannot be
+// pushed away: the cut is lifted, so that the finger closes onto it (at rejoin_speed) instead
+// of waiting short of it.
+double GraspController::reapproachLimit(std::size_t j, double wanted) {
   const double along = first_contact_along_(j);
-  if (!std::isfinite(parameters_.reapproach_distance) || std::abs(along) < 1e-9) return wanted;
-  const double into = (wanted - first_contact_q_(j)) * along;  // m pushed past first contact
-  if (into <= parameters_.reapproach_distance) return wanted;
-  return first_contact_q_(j) + parameters_.reapproach_distance / along;
+  const double distance = parameters_.reapproach_distance;
+  if (!std::isfinite(distance) || std::abs(along) < 1e-9) return wanted;
+  // m pushed past the first contact, for a command.
+  auto into = [&](double q) { return (q - first_contact_q_(j)) * along; };
+  if (into(last_command_(j)) <= distance + 1e-12) reapproached_[j] = 1;
+  const std::size_t n = detectors_.size();
+  const std::uint64_t all = n >= 64 ? ~0ull : (1ull << n) - 1;
+  const bool held_elsewhere = (contact_mask_ & ~joint_sensor_mask_[j]) != 0;
+  if (reapproached_[j] && (held_elsewhere || touched_mask_ == all)) return wanted;
+  if (into(wanted) <= distance) return wanted;
+  return first_contact_q_(j) + distance / along;
 }
 
 bool GraspController::predicateHolds(std::uint64_t mask) const {
@@ -381,6 +400,7 @@ bool GraspController::windsUp(std::size_t s) const {
 }
 
 void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajectory) {
+  trajectory_ = q_trajectory;
   const std::size_t n = detectors_.size();
   const std::size_t nj = status_.joints.size();
   for (std::size_t s = 0; s < n; ++s) {
@@ -417,8 +437,14 @@ void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajec
     }
     switch (joint.phase) {
       case Phase::kTrajectory:
-        command_(j) = std::isfinite(q_trajectory(j)) ? reapproachLimit(j, q_trajectory(j))
-                                                     : last_command_(j);
+        command_(j) =
+            std::isfinite(q_trajectory(j)) ? reapproachLimit(j, q_trajectory(j)) : last_command_(j);
+        // Cut short of the trajectory: it keeps rejoining, so that lifting the cut later
+        // cannot step the command.
+        if (command_(j) != q_trajectory(j) && rejoining_[j] == 0 &&
+            std::isfinite(q_trajectory(j))) {
+          rejoining_[j] = 1;
+        }
         break;
       case Phase::kContact:
         command_(j) = hold_(j);
@@ -471,7 +497,7 @@ void GraspController::applyEnvelope(double dt) {
                           : value < wanted                    ? 1
                           : value > wanted                    ? -1
                                                               : 0;
-    if (value == wanted && joint.phase == Phase::kTrajectory) {
+    if (value == wanted && joint.phase == Phase::kTrajectory && wanted == trajectory_(j)) {
       rejoining_[j] = 0;  // caught up with the trajectory: plain phase I again
     }
     command_(j) = value;

@@ -19,7 +19,9 @@
 //     than reapproach_distance (along the sensor's normal) past where it was when the grasp's
 //     first contact on that chain began (the stamp of the evidence's first sample, not its
 //     late arrival), and retreats there at rejoin_speed if it is further in, so a light touch
-//     that was lost (the object slid away) cannot push the object further;
+//     that was lost (the object slid away) cannot push the object further; once back there,
+//     the cut is lifted when a sensor on another chain touches or every sensor has touched
+//     in this grasp (the object is held or bounded from the other sides);
 //   - in III, force closure is broken: every phase-III chain drops to II holding its last
 //     command (never a larger force), and the chain that lost contact returns to I as above.
 //
@@ -152,7 +154,7 @@ class GraspController {
   void refreshJointPhases();
   void recordFirstContacts();
   void recordHistory(double now);
-  double reapproachLimit(std::size_t joint, double wanted) const;
+  double reapproachLimit(std::size_t joint, double wanted);
 
   GraspParameters parameters_;
   ForceControlTuning tuning_;
@@ -160,7 +162,8 @@ class GraspController {
   ForceClosureSolver closure_;
   GraspForceLaw law_;
   std::vector<ContactDetector> detectors_;
-  std::vector<std::vector<int>> joint_sensors_;  // sensors whose chain contains the joint
+  std::vector<std::vector<int>> joint_sensors_;   // sensors whose chain contains the joint
+  std::vector<std::uint64_t> joint_sensor_mask_;  // the same, as bits
   std::vector<std::uint64_t> subset_masks_;
 
   // Per sensor.
@@ -178,13 +181,15 @@ class GraspController {
   // and how far that sensor moves along its normal per unit of the joint (0: not recorded).
   Eigen::VectorXd first_contact_q_, first_contact_along_;
   std::uint64_t first_contact_pending_ = 0;  // sensors whose first contact awaits kinematics
+  std::vector<std::uint8_t> reapproached_;   // back within reapproach_distance since the cut
+  std::uint64_t touched_mask_ = 0;           // sensors that had contact in this grasp
   // The measured joint positions of the last kHistory cycles (a ring), to find where a joint
   // was when a contact's first sample was taken.
   static constexpr int kHistory = 1024;
   Eigen::MatrixXd history_q_;
   Eigen::VectorXd history_t_;
   int history_next_ = 0, history_size_ = 0;
-  Eigen::VectorXd hold_, command_, last_command_, q_measured_;
+  Eigen::VectorXd hold_, command_, last_command_, q_measured_, trajectory_;
 
   // Force closure bookkeeping.
   bool closure_dirty_ = false;  // the contact set changed since the last evaluation

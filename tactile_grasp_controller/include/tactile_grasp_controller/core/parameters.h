@@ -58,14 +58,14 @@ struct GraspParameters {
   // threshold: contact_samples samples above f_theta (the paper's); cusum: a CUSUM designed
   // from noise_sigma, contact_min_force, sensor_rate and false_alarms_per_hour (cusum.h)
   ContactDetection contact_detection = ContactDetection::kThreshold;
-  double noise_sigma = 0.045;            // N, the calibrated noise of one sample (cusum)
-  double contact_min_force = 0.1;        // N, the smallest touch to find quickly (cusum)
-  double false_alarms_per_hour = 0.05;   // 1/h per sensor, on noise alone (cusum)
-  double sensor_rate = 100.0;            // Hz, the sensors' sample rate (cusum)
-  double release_threshold = 0.1;  // N, contact is released below it (hysteresis, < f_theta)
-  int contact_samples = 1;         // consecutive new samples above f_theta to declare contact
-  int release_samples = 3;         // consecutive new samples below release_threshold to release
-  double sensor_timeout = 0.1;     // s, a sensor without an accepted sample for this long is stale
+  double noise_sigma = 0.045;           // N, the calibrated noise of one sample (cusum)
+  double contact_min_force = 0.1;       // N, the smallest touch to find quickly (cusum)
+  double false_alarms_per_hour = 0.01;  // 1/h per sensor, on noise alone (cusum)
+  double sensor_rate = 100.0;           // Hz, the sensors' sample rate (cusum)
+  double release_threshold = 0.1;       // N, contact is released below it (hysteresis, < f_theta)
+  int contact_samples = 1;              // consecutive new samples above f_theta to declare contact
+  int release_samples = 3;      // consecutive new samples below release_threshold to release
+  double sensor_timeout = 0.1;  // s, a sensor without an accepted sample for this long is stale
   // s, largest offset between a sample's stamp and the controller's clock that is accepted:
   // stamps later than now + skew or earlier than now - (sensor_timeout + skew) are rejected
   double max_stamp_skew = 0.05;

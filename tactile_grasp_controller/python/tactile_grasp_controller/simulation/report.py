@@ -1,9 +1,10 @@
 """The simulation report: the calibration against the paper, the experiments on both plants
-with the controllers side by side, the experiments beyond the paper, the lift, figures like the paper's Fig. 4 and pictures
-of the MuJoCo scene, in an output folder. Every grasp measure comes from the runs' bags through
-the bag analysis (`tactile_grasp_controller.analysis`), the same code that analyses a robot's
-recordings; the lift's hold, which no robot bag records, comes from the simulation's object
-pose. Only the paper's numbers and the experiments' design come from here."""
+with the controllers side by side, the experiments beyond the paper, the lift, figures like
+the paper's Fig. 4 and pictures of the MuJoCo scene, in an output folder. Every grasp measure
+comes from the runs' bags through the bag analysis (`tactile_grasp_controller.analysis`), the
+same code that analyses a robot's recordings; the lift's hold, which no robot bag records,
+comes from the simulation's object pose. Only the paper's numbers and the experiments' design
+come from here."""
 
 from __future__ import annotations
 
@@ -16,9 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
+from tactile_grasp_controller import _core
 from tactile_grasp_controller.analysis import figures, grasp_metrics, tables
 from tactile_grasp_controller.analysis.recording import Grasp, read_grasps
-from tactile_grasp_controller import _core
 from tactile_grasp_controller.simulation.experiments import (
     CONTROLLERS,
     DISTURBANCE_WINDOW,
