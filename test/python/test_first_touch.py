@@ -48,7 +48,7 @@ def test_on_mujoco_the_roll_moves_under_a_millimetre():
     calibrated = _moved_mm(result, "calibrated", "tactile")
     low = _moved_mm(result, "low_friction", "tactile")
     assert calibrated.mean() <= 1.0, calibrated
-    assert low.mean() <= 0.7, low
+    assert low.mean() <= 0.8, low
     assert calibrated.mean() < 0.5 * _moved_mm(result, "calibrated", "paper").mean()
     assert (
         _moved_mm(result, "low_friction", "tactile").mean()

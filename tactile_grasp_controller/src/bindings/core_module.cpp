@@ -75,6 +75,9 @@ PYBIND11_MODULE(_core, m) {
   py::enum_<ContactDetection>(m, "ContactDetection")
       .value("THRESHOLD", ContactDetection::kThreshold)
       .value("CUSUM", ContactDetection::kCusum);
+  py::enum_<SettleCriterion>(m, "SettleCriterion")
+      .value("EACH_CYCLE", SettleCriterion::kEachCycle)
+      .value("WINDOW", SettleCriterion::kWindow);
   py::enum_<GraspOutcome>(m, "GraspOutcome")
       .value("RUNNING", GraspOutcome::kRunning)
       .value("SUCCEEDED", GraspOutcome::kSucceeded)
@@ -165,9 +168,12 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("release_samples", &GraspParameters::release_samples)
       .def_readwrite("sensor_timeout", &GraspParameters::sensor_timeout)
       .def_readwrite("max_stamp_skew", &GraspParameters::max_stamp_skew)
+      .def_readwrite("max_sensor_latency", &GraspParameters::max_sensor_latency)
+      .def_readwrite("delay_compensation", &GraspParameters::delay_compensation)
       .def_readwrite("settle_timeout", &GraspParameters::settle_timeout)
       .def_readwrite("goal_tolerance", &GraspParameters::goal_tolerance)
       .def_readwrite("settle_time", &GraspParameters::settle_time)
+      .def_readwrite("settle_criterion", &GraspParameters::settle_criterion)
       .def_readwrite("jacobian_damping", &GraspParameters::jacobian_damping)
       .def_readwrite("max_delta_q", &GraspParameters::max_delta_q)
       .def_readwrite("backoff_speed", &GraspParameters::backoff_speed)

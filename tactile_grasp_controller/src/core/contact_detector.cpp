@@ -59,7 +59,7 @@ const ContactStatus& ContactDetector::update(double now, const TactileSample& sa
       rejection = SampleRejection::kFuture;
     } else if (sample.stamp <= last_accepted_stamp_) {
       rejection = SampleRejection::kBackwards;
-    } else if (now - sample.stamp > config_.timeout + config_.max_stamp_skew) {
+    } else if (now - sample.stamp > config_.max_latency + config_.max_stamp_skew) {
       rejection = SampleRejection::kTooOld;
     }
     if (rejection != SampleRejection::kNone) {
@@ -73,6 +73,7 @@ const ContactStatus& ContactDetector::update(double now, const TactileSample& sa
       if (!status_.invalid) {
         status_.new_sample = true;
         status_.force = sample.force;
+        status_.stamp = sample.stamp;
         if (sample.force > config_.noise_threshold) {
           if (above_count_ == 0) streak_start_ = sample.stamp;
           ++above_count_;

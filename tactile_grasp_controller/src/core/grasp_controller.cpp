@@ -45,6 +45,7 @@ ContactDetector::Config contactDetectorConfig(const GraspParameters& p) {
   config.release_samples = p.release_samples;
   config.timeout = p.sensor_timeout;
   config.max_stamp_skew = p.max_stamp_skew;
+  config.max_latency = p.max_sensor_latency;
   config.detection = p.contact_detection;
   if (config.detection == ContactDetection::kCusum) {
     const CusumDesign design =
@@ -88,7 +89,10 @@ GraspController::GraspController(const GraspParameters& parameters, const std::s
 
   active_sensor_.assign(n, 0);
   integrate_.assign(n, 1);
-  forces_ = Eigen::VectorXd::Zero(n);
+  forces_ = control_forces_ = Eigen::VectorXd::Zero(n);
+  settle_force_ = settle_stamp_ = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), kSettleSamples);
+  settle_next_.assign(n, 0);
+  settle_count_.assign(n, 0);
   goals_ = Eigen::VectorXd::Zero(n);
   for (std::size_t s = 0; s < n; ++s) goals_(s) = parameters_.sensors[s].goal_force;
   normals_ = Eigen::MatrixXd::Zero(3, n);
@@ -112,13 +116,18 @@ void GraspController::setTuning(const ForceControlTuning& tuning) {
 void GraspController::setGoalForce(std::size_t sensor, double goal) {
   if (sensor >= parameters_.sensors.size()) return;
   const double max_force = parameters_.sensors[sensor].max_force;
-  goals_(sensor) = std::isfinite(goal) ? std::clamp(goal, 0.0, max_force) : 0.0;
+  const double clamped = std::isfinite(goal) ? std::clamp(goal, 0.0, max_force) : 0.0;
+  if (clamped != goals_(sensor)) clearSettleWindow(sensor);  // settled on the new goal only
+  goals_(sensor) = clamped;
 }
 
 void GraspController::start(double now, const Eigen::VectorXd& q_measured) {
   (void)now;
   for (auto& detector : detectors_) detector.reset();
-  for (std::size_t s = 0; s < detectors_.size(); ++s) law_.resetIntegral(s);
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    law_.resetIntegral(s);
+    clearSettleWindow(s);
+  }
   contact_mask_ = force_control_mask_ = 0;
   std::fill(active_sensor_.begin(), active_sensor_.end(), 0);
   std::fill(clamp_direction_.begin(), clamp_direction_.end(), 0);
@@ -204,6 +213,12 @@ void GraspController::detectContacts(double now, const std::vector<TactileSample
     out.goal = goals_(s);
     out.error = out.goal - out.force;
     forces_(s) = in.force;
+    if (in.new_sample && has(force_control_mask_, s)) {
+      settle_force_(s, settle_next_[s]) = in.force;
+      settle_stamp_(s, settle_next_[s]) = in.stamp;
+      settle_next_[s] = (settle_next_[s] + 1) % kSettleSamples;
+      if (settle_count_[s] < kSettleSamples) ++settle_count_[s];
+    }
     if (out.stale && !was_stale) status_.events |= kEventSensorStale;
     if (out.invalid && !was_invalid) status_.events |= kEventSensorInvalid;
 
@@ -266,6 +281,72 @@ void GraspController::refreshJointPhases() {
   }
 }
 
+// The newest recorded cycle not after `stamp`; the oldest one if the stamp is older than the
+// history, the current one if it is not finite.
+int GraspController::historyColumn(double stamp) const {
+  int column = (history_next_ + kHistory - 1) % kHistory;  // this cycle
+  if (!std::isfinite(stamp)) return column;
+  for (int k = 0; k < history_size_; ++k) {
+    column = (history_next_ + kHistory - 1 - k) % kHistory;
+    if (history_t_(column) <= stamp) break;
+  }
+  return column;
+}
+
+// Smith predictor on Hooke's law: each phase-III force as it is now, from the sample taken
+// `latency` ago plus k times the squeeze since then. The squeeze is the mean of the active
+// sensors' motions into the object (kinematics of this cycle): a grasped object that slides
+// moves with the fingers, so one finger's own motion is not its indentation; their mean is
+// what compresses it (both forces alike).
+void GraspController::predictForces() {
+  control_forces_ = forces_;
+  if (!parameters_.delay_compensation) return;
+  double squeeze = 0.0;  // m, the mean motion into the object since each sensor's sample
+  int active = 0;
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    if (!active_sensor_[s]) continue;
+    const int column = historyColumn(detectors_[s].status().stamp);
+    const auto rows = kinematics_.jacobian().middleRows<3>(3 * static_cast<Eigen::Index>(s));
+    for (int j : kinematics_.chainJoints(s)) {
+      squeeze += rows.col(j).dot(normals_.col(s)) * (q_measured_(j) - history_q_(j, column));
+    }
+    ++active;
+  }
+  if (active == 0) return;
+  squeeze /= active;
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    if (active_sensor_[s]) control_forces_(s) = forces_(s) + tuning_.stiffness * squeeze;
+  }
+}
+
+// settle_criterion window: the new samples of the last settle_time (their stamps) have a mean
+// within goal_tolerance of the goal and a standard deviation at most goal_tolerance; false
+// until the ring holds a sample at least settle_time older than the newest.
+bool GraspController::windowSettled(std::size_t s) const {
+  const int count = settle_count_[s];
+  if (count == 0) return false;
+  const int newest = (settle_next_[s] + kSettleSamples - 1) % kSettleSamples;
+  const double since = settle_stamp_(s, newest) - parameters_.settle_time;
+  double sum = 0.0, sum2 = 0.0;
+  int used = 0;
+  bool covered = false;
+  for (int k = 0; k < count; ++k) {
+    const int i = (newest + kSettleSamples - k) % kSettleSamples;
+    if (settle_stamp_(s, i) <= since) {
+      covered = true;
+      break;
+    }
+    sum += settle_force_(s, i);
+    sum2 += settle_force_(s, i) * settle_force_(s, i);
+    ++used;
+  }
+  if (!covered || used == 0) return false;
+  const double mean = sum / used;
+  const double variance = std::max(0.0, sum2 / used - mean * mean);
+  const double tolerance = parameters_.goal_tolerance;
+  return std::abs(mean - goals_(s)) <= tolerance && variance <= tolerance * tolerance;
+}
+
 void GraspController::recordHistory(double now) {
   history_q_.col(history_next_) = q_measured_;
   history_t_(history_next_) = now;
@@ -281,14 +362,7 @@ void GraspController::recordFirstContacts() {
   if (first_contact_pending_ == 0) return;
   for (std::size_t s = 0; s < detectors_.size(); ++s) {
     if (!has(first_contact_pending_, s)) continue;
-    const double onset = detectors_[s].status().onset_stamp;
-    int column = (history_next_ + kHistory - 1) % kHistory;  // this cycle
-    if (std::isfinite(onset)) {
-      for (int k = 0; k < history_size_; ++k) {
-        column = (history_next_ + kHistory - 1 - k) % kHistory;
-        if (history_t_(column) <= onset) break;
-      }
-    }
+    const int column = historyColumn(detectors_[s].status().onset_stamp);
     const auto rows = kinematics_.jacobian().middleRows<3>(3 * static_cast<Eigen::Index>(s));
     for (int j : kinematics_.chainJoints(s)) {
       if (first_contact_along_(j) != 0.0) continue;  // an earlier contact of the grasp holds
@@ -368,7 +442,10 @@ void GraspController::evaluateForceClosure() {
 void GraspController::enterForceControl(std::uint64_t mask) {
   status_.events |= kEventForceClosure;
   for (std::size_t s = 0; s < detectors_.size(); ++s) {
-    if (has(mask, s) && !has(force_control_mask_, s)) law_.resetIntegral(s);
+    if (has(mask, s) && !has(force_control_mask_, s)) {
+      law_.resetIntegral(s);
+      clearSettleWindow(s);
+    }
   }
   force_control_mask_ |= mask;
   settled_time_ = 0.0;
@@ -388,7 +465,7 @@ void GraspController::enterForceControl(std::uint64_t mask) {
 // a bound on the last cycle in the very direction in which this error would push it.
 bool GraspController::windsUp(std::size_t s) const {
   const auto rows = kinematics_.jacobian().middleRows<3>(3 * static_cast<Eigen::Index>(s));
-  const double error = goals_(s) - forces_(s);
+  const double error = goals_(s) - control_forces_(s);
   for (int j : kinematics_.chainJoints(s)) {
     if (clamp_direction_[j] == 0) continue;
     const double push = rows.col(j).dot(normals_.col(s)) * error;
@@ -405,6 +482,9 @@ void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajec
   const std::size_t nj = status_.joints.size();
   for (std::size_t s = 0; s < n; ++s) {
     active_sensor_[s] = has(force_control_mask_, s) && !faulty(status_.sensors[s]);
+  }
+  predictForces();
+  for (std::size_t s = 0; s < n; ++s) {
     integrate_[s] = active_sensor_[s] && !windsUp(s);  // only phase III integrates
     status_.sensors[s].phase = has(force_control_mask_, s) ? Phase::kForceControl
                                : has(contact_mask_, s)     ? Phase::kContact
@@ -424,7 +504,7 @@ void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajec
 
   const Eigen::VectorXd* dq = nullptr;
   if (any_force_control) {
-    dq = &law_.compute(tuning_, forces_, goals_, normals_, kinematics_.jacobian(), active_sensor_,
+    dq = &law_.compute(tuning_, control_forces_, goals_, normals_, kinematics_.jacobian(), active_sensor_,
                        active_joint_, integrate_, dt);
   }
 
@@ -514,13 +594,17 @@ void GraspController::updateOutcome(double dt) {
   }
   const std::size_t n = detectors_.size();
   const std::uint64_t all = n >= 64 ? ~0ull : (1ull << n) - 1;
+  const bool window = parameters_.settle_criterion == SettleCriterion::kWindow;
   bool settled = force_control_mask_ == all;
   for (std::size_t s = 0; settled && s < n; ++s) {
     const auto& sensor = status_.sensors[s];
-    settled = !faulty(sensor) && std::abs(sensor.goal - sensor.force) <= parameters_.goal_tolerance;
+    settled = !faulty(sensor) &&
+              (window ? windowSettled(s)
+                      : std::abs(sensor.goal - sensor.force) <= parameters_.goal_tolerance);
   }
   settled_time_ = settled ? settled_time_ + dt : 0.0;
-  if (settled && settled_time_ >= parameters_.settle_time) {
+  // A window already spans settle_time; each_cycle needs settle_time of settled cycles.
+  if (settled && (window || settled_time_ >= parameters_.settle_time)) {
     status_.outcome = GraspOutcome::kSucceeded;
     status_.events |= kEventGoalReached;
   } else if (status_.force_control_time > parameters_.settle_timeout) {

@@ -158,9 +158,21 @@ std::vector<ParameterError> validate(const GraspParameters& p) {
   check.range("release_samples", p.release_samples, 1, ParameterLimits::kMaxSamples, true);
   check.range("sensor_timeout", p.sensor_timeout, 0.0, 10.0, false);
   check.range("max_stamp_skew", p.max_stamp_skew, 0.0, 3600.0, true);
+  check.range("max_sensor_latency", p.max_sensor_latency, 0.0, 10.0, false);
   check.range("goal_tolerance", p.goal_tolerance, 0.0, ParameterLimits::kMaxForce, false);
   check.range("settle_time", p.settle_time, 0.0, 60.0, true);
   check.range("settle_timeout", p.settle_timeout, 0.0, 3600.0, false);
+  if (p.settle_criterion != SettleCriterion::kEachCycle &&
+      p.settle_criterion != SettleCriterion::kWindow) {
+    check.fail("settle_criterion", "must be each_cycle or window");
+  }
+  if (p.settle_criterion == SettleCriterion::kWindow &&
+      !(p.settle_time * p.sensor_rate <= ParameterLimits::kMaxSettleSamples)) {
+    check.fail("settle_time", number(p.settle_time) + " s at sensor_rate " + number(p.sensor_rate) +
+                                  " Hz holds more than " +
+                                  std::to_string(ParameterLimits::kMaxSettleSamples) +
+                                  " samples (settle_criterion window)");
+  }
   if (std::isfinite(p.settle_timeout) && p.settle_timeout <= p.settle_time) {
     check.fail("settle_timeout", "must be longer than settle_time");
   }
@@ -356,10 +368,19 @@ const std::map<std::string, FieldReader>& fieldReaders() {
                              "sensor_timeout", [](P & p) -> auto& { return p.sensor_timeout; })},
       {"max_stamp_skew", plain<double>(
                              "max_stamp_skew", [](P & p) -> auto& { return p.max_stamp_skew; })},
+      {"max_sensor_latency",
+       plain<double>(
+           "max_sensor_latency", [](P & p) -> auto& { return p.max_sensor_latency; })},
+      {"delay_compensation",
+       plain<bool>(
+           "delay_compensation", [](P & p) -> auto& { return p.delay_compensation; })},
       {"settle_timeout", plain<double>(
                              "settle_timeout", [](P & p) -> auto& { return p.settle_timeout; })},
       {"goal_tolerance", plain<double>(
                              "goal_tolerance", [](P & p) -> auto& { return p.goal_tolerance; })},
+      {"settle_criterion", named<SettleCriterion>(
+                               "settle_criterion", parseSettleCriterion,
+                               [](P & p) -> auto& { return p.settle_criterion; })},
       {"settle_time", plain<double>(
                           "settle_time", [](P & p) -> auto& { return p.settle_time; })},
       {"jacobian_damping",

@@ -40,6 +40,10 @@ const char* toString(ContactDetection detection) {
   return detection == ContactDetection::kCusum ? "cusum" : "threshold";
 }
 
+const char* toString(SettleCriterion criterion) {
+  return criterion == SettleCriterion::kWindow ? "window" : "each_cycle";
+}
+
 ForceControlMode parseForceControlMode(const std::string& text) {
   if (text == "hold") return ForceControlMode::kHold;
   if (text == "finish") return ForceControlMode::kFinish;
@@ -65,6 +69,12 @@ ContactDetection parseContactDetection(const std::string& text) {
   if (text == "threshold") return ContactDetection::kThreshold;
   if (text == "cusum") return ContactDetection::kCusum;
   throw std::invalid_argument("contact_detection '" + text + "' is not one of: threshold, cusum");
+}
+
+SettleCriterion parseSettleCriterion(const std::string& text) {
+  if (text == "each_cycle") return SettleCriterion::kEachCycle;
+  if (text == "window") return SettleCriterion::kWindow;
+  throw std::invalid_argument("settle_criterion '" + text + "' is not one of: each_cycle, window");
 }
 
 }  // namespace tactile_grasp_controller::core

@@ -22,7 +22,7 @@ enum class SampleRejection : std::uint8_t {
   kBadStamp = 1,   // the stamp is NaN or infinite
   kFuture = 2,     // stamped later than now + max_stamp_skew
   kBackwards = 3,  // stamped before the last accepted sample
-  kTooOld = 4,     // stamped earlier than now - (timeout + max_stamp_skew)
+  kTooOld = 4,     // stamped earlier than now - (max_latency + max_stamp_skew)
 };
 
 const char* toString(SampleRejection rejection);
@@ -34,6 +34,7 @@ struct ContactStatus {
   bool invalid = false;  // the last accepted sample's force is NaN or infinite
   bool new_sample = false;
   double force = 0.0;  // N, last valid force (0 before any)
+  double stamp = -1.0;  // s, acquisition stamp of that force (-1 before any)
   // s, stamp of the first sample of the evidence that declared the current contact: the first
   // of the streak above the threshold, or the CUSUM's change point (its first sample after its
   // statistic was last 0); NaN without contact
@@ -49,7 +50,7 @@ struct ContactStatus {
 //
 // The one staleness rule of the project. A sample is new when its stamp differs from the one
 // seen last cycle; it is accepted when its stamp is finite, newer than the last accepted one,
-// and within [now - timeout - max_stamp_skew, now + max_stamp_skew]. A sensor is stale when no
+// and within [now - max_latency - max_stamp_skew, now + max_stamp_skew]. A sensor is stale when no
 // sample was accepted for `timeout` by the controller's clock (arrival), so a sender whose clock
 // is off by less than max_stamp_skew is never stale for it, and a sample stamped in the future
 // cannot freeze a sensor's value. A non-finite force in an accepted sample makes the sensor
@@ -64,6 +65,7 @@ class ContactDetector {
     int release_samples = 3;
     double timeout = 0.1;          // s
     double max_stamp_skew = 0.05;  // s, tolerated offset between the sender's clock and ours
+    double max_latency = 0.1;      // s, oldest a sample may be on arrival (beyond the skew)
     ContactDetection detection = ContactDetection::kThreshold;
     double cusum_drift = 0.05;     // N, subtracted from each sample (cusum)
     double cusum_threshold = 0.3;  // N, alarm when the sum exceeds it (cusum)

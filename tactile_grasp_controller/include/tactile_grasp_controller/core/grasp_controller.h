@@ -10,7 +10,9 @@
 //       is the position held in phase II. Eq. (6) writes q(t); reading it as the held contact
 //       position keeps the law a position law, whose response is first order and free of
 //       overshoot for any stiffness ratio (integrating from the measured position instead makes
-//       the proportional term act 1000 times a second and overshoots).
+//       the proportional term act 1000 times a second and overshoots). With
+//       delay_compensation, u is computed from each force predicted to the present: the
+//       sample plus k times the sensor's motion into the object since it was taken.
 // Priority: a joint on several chains is in the highest phase of any of them.
 //
 // Lost contacts:
@@ -154,6 +156,10 @@ class GraspController {
   void refreshJointPhases();
   void recordFirstContacts();
   void recordHistory(double now);
+  int historyColumn(double stamp) const;
+  bool windowSettled(std::size_t sensor) const;
+  void clearSettleWindow(std::size_t sensor) { settle_count_[sensor] = 0; }
+  void predictForces();
   double reapproachLimit(std::size_t joint, double wanted);
 
   GraspParameters parameters_;
@@ -171,6 +177,11 @@ class GraspController {
   std::uint64_t force_control_mask_ = 0;
   std::vector<std::uint8_t> active_sensor_, integrate_;
   Eigen::VectorXd forces_, goals_;
+  Eigen::VectorXd control_forces_;  // what the PI law sees: forces_, or their prediction
+  // settle_criterion window: each phase-III sensor's latest new samples (a ring per row).
+  static constexpr int kSettleSamples = ParameterLimits::kMaxSettleSamples + 1;
+  Eigen::MatrixXd settle_force_, settle_stamp_;
+  std::vector<int> settle_next_, settle_count_;
   Eigen::MatrixXd normals_;
   std::array<Contact, ForceClosureSolver::kMaxContacts> contacts_{};
 

@@ -69,10 +69,21 @@ struct GraspParameters {
   // s, largest offset between a sample's stamp and the controller's clock that is accepted:
   // stamps later than now + skew or earlier than now - (sensor_timeout + skew) are rejected
   double max_stamp_skew = 0.05;
+  // s, the oldest a sample may be when it arrives (acquisition to the controller), beyond
+  // max_stamp_skew: older samples are rejected. Staleness is judged by arrival, apart from it.
+  double max_sensor_latency = 0.1;
 
   // Phase III.
+  // Predict each force to the present before the PI law uses it: the measured force plus
+  // stiffness times the sensor's motion into the object since the sample was taken (a Smith
+  // predictor on Hooke's law), so that the sensors' latency is not in the loop. The paper's: off.
+  bool delay_compensation = false;
   double goal_tolerance = 0.05;    // N, |f - f_goal| within it counts as reached (FINISH)
   double settle_time = 0.5;        // s, FINISH succeeds after this long within tolerance
+  // each_cycle (every cycle within goal_tolerance for settle_time) or window (the mean and the
+  // standard deviation of the new samples of the last settle_time, so that the sensor's noise
+  // alone cannot keep FINISH from succeeding)
+  SettleCriterion settle_criterion = SettleCriterion::kEachCycle;
   double settle_timeout = 15.0;    // s, FINISH fails if not settled this long after entering III
   double jacobian_damping = 1e-3;  // m, damped least squares lambda in J^T (J J^T + l^2 I)^-1
 
@@ -118,6 +129,8 @@ struct ParameterLimits {
   static constexpr double kMaxStiffness = 1.0e7;  // N/m
   static constexpr double kMaxForce = 1000.0;     // N
   static constexpr int kMaxSamples = 1000;
+  // settle_criterion window: at most this many samples in settle_time * sensor_rate
+  static constexpr int kMaxSettleSamples = 255;
   static constexpr int kMinConeEdges = 3;
   // The force-closure programme is solved in the control cycle: with 8 contacts and 16 edges
   // (153 rows) it takes at most about 150 pivots; at 64 edges it may need more than its limit.

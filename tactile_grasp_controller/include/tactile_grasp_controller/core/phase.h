@@ -34,6 +34,13 @@ enum class ContactDetection : std::uint8_t {
   kCusum = 1,      // a CUSUM designed from noise_sigma and a false-alarm budget (cusum.h)
 };
 
+// When FINISH counts a sensor as settled on its goal.
+enum class SettleCriterion : std::uint8_t {
+  kEachCycle = 0,  // every cycle's latest sample within goal_tolerance for settle_time
+  kWindow = 1,     // over the last settle_time of new samples: mean within goal_tolerance of
+                   // the goal and standard deviation at most goal_tolerance
+};
+
 // Contact model used in the grasp matrix.
 enum class ContactModel : std::uint8_t {
   kSoftFinger = 0,         // the paper's B: three forces and the torsion about the normal
@@ -45,6 +52,7 @@ const char* toString(ForceControlMode mode);
 const char* toString(ClosurePredicate predicate);
 const char* toString(ContactModel model);
 const char* toString(ContactDetection detection);
+const char* toString(SettleCriterion criterion);
 
 // Parsing from the names used in YAML and services; throw std::invalid_argument naming the
 // accepted values.
@@ -52,5 +60,6 @@ ForceControlMode parseForceControlMode(const std::string& text);
 ClosurePredicate parseClosurePredicate(const std::string& text);
 ContactModel parseContactModel(const std::string& text);
 ContactDetection parseContactDetection(const std::string& text);
+SettleCriterion parseSettleCriterion(const std::string& text);
 
 }  // namespace tactile_grasp_controller::core

@@ -203,6 +203,38 @@ def first_touch_setups(trials: int, plant: str, world: World):
                 )
 
 
+# Beyond the paper: the sensors' latency (issue 12, item 3). Centred objects, FINISH at 2 N,
+# at the calibrated 80 ms and at 150 ms, with 1.5x the calibrated noise (the likely real level).
+LATENCIES = (0.08, 0.15)  # s
+LATENCY_NOISE_FACTOR = 1.5
+LATENCY_DURATION = 10.0  # s
+FINISH_WITHIN = 3.0  # s after force closure: the issue's bound for FINISH
+
+
+def latency_setups(trials: int, plant: str, world: World):
+    """FINISH with late sensors: the paper's configuration, the authors' logic and the default
+    (whose force law predicts each force to the present)."""
+    noisy = dataclasses.replace(world, noise_std=LATENCY_NOISE_FACTOR * world.noise_std)
+    for obj in (TAPE_ROLL, GLASS_BOTTLE):
+        for latency in LATENCIES:
+            late = dataclasses.replace(noisy, sensor_latency=latency)
+            for controller in FIRST_TOUCH_CONTROLLERS:
+                for seed in range(1, trials + 1):
+                    yield (
+                        f"{obj.name}/lat{latency * 1e3:.0f}ms/{controller}/seed{seed}",
+                        trial_setup(
+                            late,
+                            plant,
+                            obj,
+                            controller,
+                            seed,
+                            centred=True,
+                            goal_force=GOAL_FORCE,
+                            duration=LATENCY_DURATION,
+                        ),
+                    )
+
+
 # Beyond the paper, in the lift experiment at GOAL_FORCE only: the box turned by a yaw, the
 # ball off the closing axis (the pose uncertainty of a real grasp).
 LIFT_EXTRA = ((BOX, {"yaw": 0.3}), (BALL, {"offset_across": 0.005}))
@@ -241,6 +273,7 @@ EXPERIMENTS = {
     "experiment3": experiment3_setups,
     "lift": lift_setups,
     "first_touch": first_touch_setups,
+    "latency": latency_setups,
 }
 
 

@@ -31,6 +31,8 @@ CONTROLLERS = ("baseline", "authors", "paper", "tactile")
 PAPER_CONFIGURATION = {
     "contact_detection": _core.ContactDetection.THRESHOLD,
     "reapproach_distance": math.inf,
+    "delay_compensation": False,
+    "max_sensor_latency": 0.1,
 }
 CORE_CONTROLLERS = ("paper", "tactile")
 # m, each sensing surface beyond its finger joint's position (the URDF's; both plants').

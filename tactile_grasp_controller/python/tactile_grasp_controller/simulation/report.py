@@ -23,8 +23,11 @@ from tactile_grasp_controller.analysis.recording import Grasp, read_grasps
 from tactile_grasp_controller.simulation.experiments import (
     CONTROLLERS,
     DISTURBANCE_WINDOW,
+    FINISH_WITHIN,
     FIRST_TOUCH_CONTROLLERS,
     FIRST_TOUCH_WORLDS,
+    LATENCIES,
+    LATENCY_NOISE_FACTOR,
     GOAL_FORCE,
     KI_VALUES,
     LIFT_GOALS,
@@ -242,6 +245,49 @@ def first_touch_table(result: ExperimentResult, analysed: dict[str, Analysed]) -
             misses.append(f"{sum(m > 0.005 for m in moved)} of {len(moved)}")
         label = variant.replace("_", " ")
         rows.append(f"| {label} | {' | '.join(cells)} | {', '.join(misses)} |")
+    return "\n".join(rows)
+
+
+def _finish_time(run) -> float:
+    """s from force closure to FINISH's success (inf: never)."""
+    closed = np.flatnonzero(run.closure)
+    done = np.flatnonzero(run.outcome == 1)
+    if not closed.size or not done.size:
+        return math.inf
+    return float(run.time[done[0]] - run.time[closed[0]])
+
+
+def _jitter(run, window: float = 2.0) -> float:
+    """N, the true forces' standard deviation over the last `window` s (both fingers)."""
+    tail = run.force[run.time >= run.time[-1] - window]
+    return float(np.mean(np.std(tail, axis=0)))
+
+
+def latency_table(result: ExperimentResult) -> str:
+    """FINISH within FINISH_WITHIN s of force closure, per object, latency and controller, and
+    the true forces' jitter at the end. The authors' logic 'succeeds' at the first instant both
+    readings reach the goal (their code), so its success says less."""
+    head = " | ".join(f"{LABELS[c]}" for c in FIRST_TOUCH_CONTROLLERS)
+    rows = [
+        f"| object | latency [ms] | FINISH within {FINISH_WITHIN:.0f} s: {head} | "
+        f"force sd at the end [N]: {head} |",
+        "|" + " --- |" * (2 + 2 * len(FIRST_TOUCH_CONTROLLERS)),
+    ]
+    for obj in dict.fromkeys(t.name.split("/")[2] for t in result.trials):
+        for latency in LATENCIES:
+            key = f"lat{latency * 1e3:.0f}ms"
+            done, jitter = [], []
+            for controller in FIRST_TOUCH_CONTROLLERS:
+                trials = result.select(o=obj, l=key, c=controller)
+                if not trials:
+                    continue
+                ok = sum(_finish_time(t.run) <= FINISH_WITHIN for t in trials)
+                done.append(f"{ok} of {len(trials)}")
+                jitter.append(_pm([_jitter(t.run) for t in trials], 1, 3))
+            if done:
+                rows.append(
+                    f"| {obj} | {latency * 1e3:.0f} | {' | '.join(done)} | {' | '.join(jitter)} |"
+                )
     return "\n".join(rows)
 
 
@@ -517,6 +563,19 @@ def write_report(
             "began, so the other finger pushes the roll back (README, *How the controller "
             "decides*).",
             first_touch_table(r, analysed),
+        )
+    for plant in plants:
+        r = results.get(("latency", plant))
+        if r is None:
+            continue
+        parts += _section(
+            f"Beyond the paper: late sensors ({PLANT_LABELS[plant]})",
+            f"Centred objects, FINISH at {GOAL_FORCE:.0f} N, with "
+            f"{LATENCY_NOISE_FACTOR}x the world's noise and the sensors' latency at "
+            + " and ".join(f"{x * 1e3:.0f}" for x in LATENCIES)
+            + " ms. This controller's force law predicts each force to the present "
+            "(`delay_compensation`) and accepts samples up to `max_sensor_latency` old.",
+            latency_table(r),
         )
     if any(name == "first_touch" for name, _ in results):
         parts += _section(
