@@ -21,7 +21,7 @@ sensors:
 
 # Force control, eqs. (3)-(4); adjustable at run time.
 kp: 1.9                  # 1, proportional gain (paper)
-ki: 3.2                  # 1/s, integral gain (paper; experiment 3 also uses 3.1 and 6.2)
+ki: 6.2                  # 1/s, integral gain (paper: 3.2; experiment 3 also 3.1 and 6.2); 6.2 with delay_compensation
 stiffness: 1000.0        # N/m, object stiffness k: styrofoam 800, tape roll 1000, glass 2500
 noise_threshold: 0.21    # N, f_theta: contact above it (paper, from Table I's maxima)
 mode: finish             # finish: succeed once settled on the goals; hold: hold until told
@@ -39,9 +39,12 @@ release_threshold: 0.05  # N, contact released below it (hysteresis, < noise_thr
 contact_samples: 1       # consecutive new samples above f_theta for contact (paper: 1)
 release_samples: 5       # consecutive new samples below release_threshold for release (50 ms at 100 Hz)
 sensor_timeout: 0.1      # s, no accepted sample for this long (controller clock): the sensor is stale
-max_stamp_skew: 0.05     # s, stamps beyond now + skew or before now - (timeout + skew) are rejected
+max_stamp_skew: 0.05     # s, stamps beyond now + skew or before now - (max_sensor_latency + skew) are rejected
+max_sensor_latency: 0.2  # s, oldest a sample may be on arrival (the sensors' latency, with a margin)
 
 # Phase III.
+delay_compensation: true # predict each force to the present (Smith predictor on Hooke's law; paper: false)
+settle_criterion: window # window: mean and sd of the last settle_time of samples; each_cycle: every cycle (paper)
 goal_tolerance: 0.1      # N, |f - f_goal| within it counts as reached; keep it >= 3 sigma of the sensor noise
 settle_time: 0.3         # s, within tolerance this long: FINISH succeeds
 settle_timeout: 15.0     # s, FINISH aborts if not settled this long after entering phase III (the

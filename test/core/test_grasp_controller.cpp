@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "tactile_grasp_controller/core/grasp_controller.h"
+#include "tactile_grasp_controller/core/gripper_plant.h"
 #include "test_support.h"
 
 namespace core = tactile_grasp_controller::core;
@@ -465,4 +466,98 @@ TEST(GraspController, ObserveKeepsFreshnessBetweenGrasps) {
   d.controller.update(0.501, 0.001, d.q, d.traj, samples);
   EXPECT_TRUE(d.controller.status().sensors[0].stale);
   EXPECT_FALSE(d.controller.status().sensors[1].stale);
+}
+
+namespace {
+
+core::GraspParameters lateSensorParameters(bool beyond_paper, double goal) {
+  auto p = tgc_test::gripperParameters();
+  p.tuning.mode = core::ForceControlMode::kFinish;
+  if (!beyond_paper) {  // the paper's configuration (simulation/grasp.py PAPER_CONFIGURATION)
+    p.delay_compensation = false;
+    p.settle_criterion = core::SettleCriterion::kEachCycle;
+    p.max_sensor_latency = 0.1;
+    p.tuning.ki = 3.2;
+  }
+  for (auto& sensor : p.sensors) sensor.goal_force = goal;
+  return p;
+}
+
+// s from force closure to FINISH's success on the core's 1-D gripper plant (an object standing
+// on the table, free to slide between the fingers), the world of the simulation; -1: never.
+double finishAfterClosure(const core::GraspParameters& p, const core::ObjectConfig& object,
+                          double latency, double noise, std::uint32_t seed) {
+  core::PlantConfig config;
+  config.object = object;
+  config.servo.continuous_effort = 12.5;
+  config.load_cell.latency = latency;
+  config.load_cell.noise_std = {noise, noise};
+  config.seed = seed;
+  core::GripperPlant plant(config, 0.044, 0.044);
+  core::GraspController controller(p, tgc_test::gripperUrdf());
+  Eigen::VectorXd q(2), traj(2);
+  std::vector<core::TactileSample> samples(2);
+  q << plant.position(0), plant.position(1);
+  controller.start(0.0, q);
+  double closure = -1.0;
+  for (int i = 0; i < 8000; ++i) {
+    const double t = i * 0.001;
+    q << plant.position(0), plant.position(1);
+    traj.setConstant(0.022 * (1.0 + std::cos(M_PI * std::min(t / 2.0, 1.0))));
+    samples = {plant.sample(0), plant.sample(1)};
+    const Eigen::VectorXd& cmd = controller.update(t, 0.001, q, traj, samples);
+    plant.step(0.001, cmd(0), cmd(1));
+    const auto events = controller.status().events;
+    if ((events & core::kEventForceClosure) && closure < 0) closure = t;
+    if (events & core::kEventGoalReached) return closure < 0 ? -1.0 : t - closure;
+  }
+  return -1.0;
+}
+
+}  // namespace
+
+// Late, noisy sensors (80 and 150 ms, 1.5x the calibrated noise): with delay_compensation and
+// the window settle criterion FINISH succeeds within 3 s of force closure on every seed, for
+// the tape roll and the bottle; the paper's configuration (no prediction, every cycle within
+// tolerance, Ki 3.2) on none: at 150 ms its samples are rejected as too old, and the noise alone
+// breaks any run of settled cycles.
+TEST(GraspController, FinishSucceedsWithLateNoisySensorsWhenTheForceIsPredicted) {
+  core::ObjectConfig roll;  // the plant's default object is the paper's tape roll
+  core::ObjectConfig bottle;
+  bottle.mass = 0.265;
+  bottle.diameter = 0.058;
+  bottle.stiffness = 2500.0;
+  bottle.damping = 5.0;
+  bottle.elastic_limit = 0.02;
+  for (const auto& object : {roll, bottle}) {
+    for (double latency : {0.08, 0.15}) {
+      int predicted = 0, paper = 0;
+      for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+        for (bool beyond : {true, false}) {
+          auto p = lateSensorParameters(beyond, 2.0);
+          p.tuning.stiffness = object.stiffness;
+          const double after = finishAfterClosure(p, object, latency, 1.5 * 0.045, seed);
+          (beyond ? predicted : paper) += (after >= 0.0 && after <= 3.0) ? 1 : 0;
+        }
+      }
+      EXPECT_EQ(predicted, 10) << object.stiffness << " N/m, " << latency << " s";
+      EXPECT_EQ(paper, 0) << object.stiffness << " N/m, " << latency << " s";
+    }
+  }
+}
+
+// The prediction assumes a grasped object moves with the fingers (the squeeze, not one
+// finger's motion, indents it). An object that cannot move at all (the spring plant's, fixed
+// in the world) makes the fingers' difference ring for a while, but FINISH still succeeds on
+// every seed, later.
+TEST(GraspController, FinishStillSucceedsOnAnObjectFixedInTheWorld) {
+  for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+    tgc_test::SpringGripperConfig plant;
+    plant.sensor_latency = 0.15;
+    plant.noise_std = 1.5 * 0.045;
+    plant.seed = seed;
+    core::GraspController controller(lateSensorParameters(true, 2.0), tgc_test::gripperUrdf());
+    const auto trace = tgc_test::runGripperLoop(controller, plant, 8.0);
+    EXPECT_EQ(trace.outcome, core::GraspOutcome::kSucceeded) << seed;
+  }
 }

@@ -57,11 +57,18 @@ std::string withLeftSensor(const std::string& left) {
 
 }  // namespace
 
-TEST(Parameters, TiagoConfigHasThePapersValues) {
+TEST(Parameters, TiagoConfigHasThePapersValuesWhereItDoesNotGoBeyondThem) {
   const auto p = gripperParameters();
   EXPECT_TRUE(core::validate(p).empty());
   EXPECT_DOUBLE_EQ(p.tuning.kp, 1.9);
-  EXPECT_DOUBLE_EQ(p.tuning.ki, 3.2);
+  // Beyond the paper (README, "How the controller decides"): the paper's own experiment-3
+  // integral gain, with the force law predicting the delayed forces; first touch by CUSUM.
+  EXPECT_DOUBLE_EQ(p.tuning.ki, 6.2);
+  EXPECT_TRUE(p.delay_compensation);
+  EXPECT_EQ(p.settle_criterion, core::SettleCriterion::kWindow);
+  EXPECT_EQ(p.contact_detection, core::ContactDetection::kCusum);
+  EXPECT_DOUBLE_EQ(p.reapproach_distance, 0.00025);
+  EXPECT_DOUBLE_EQ(p.max_sensor_latency, 0.2);
   EXPECT_DOUBLE_EQ(p.tuning.noise_threshold, 0.21);
   EXPECT_EQ(p.contact_samples, 1);
   ASSERT_EQ(p.sensors.size(), 2u);
@@ -83,6 +90,22 @@ TEST(Parameters, EveryInvalidFieldIsNamedWithItsRange) {
       {[](auto& p) { p.tuning.noise_threshold = 0; }, "noise_threshold", "must be in (0,"},
       {[](auto& p) { p.tuning.mode = static_cast<core::ForceControlMode>(7); }, "mode",
        "hold or finish"},
+      {[](auto& p) { p.contact_detection = static_cast<core::ContactDetection>(9); },
+       "contact_detection", "threshold or cusum"},
+      {[](auto& p) { p.noise_sigma = 0; }, "noise_sigma", "must be in (0,"},
+      {[](auto& p) { p.contact_min_force = -0.1; }, "contact_min_force", "must be in (0,"},
+      {[&](auto& p) { p.false_alarms_per_hour = nan; }, "false_alarms_per_hour", "out of range"},
+      {[](auto& p) { p.sensor_rate = 0; }, "sensor_rate", "must be in (0,"},
+      {[](auto& p) { p.reapproach_distance = -0.001; }, "reapproach_distance", "must be in [0, 1]"},
+      {[&](auto& p) { p.reapproach_distance = nan; }, "reapproach_distance", "out of range"},
+      {[](auto& p) { p.max_sensor_latency = 0; }, "max_sensor_latency", "must be in (0, 10]"},
+      {[](auto& p) { p.settle_criterion = static_cast<core::SettleCriterion>(5); },
+       "settle_criterion", "each_cycle or window"},
+      {[](auto& p) {
+         p.settle_criterion = core::SettleCriterion::kWindow;
+         p.settle_time = 3.0;  // 300 samples at 100 Hz
+       },
+       "settle_time", "more than 255 samples"},
       {[](auto& p) { p.base_link.clear(); }, "base_link", "must name"},
       {[](auto& p) { p.joints.clear(); }, "joints", "at least one"},
       {[](auto& p) { p.joints.push_back(p.joints[0]); }, "joints", "listed twice"},
@@ -211,6 +234,29 @@ TEST(Parameters, YamlRejectsUnknownKeysWrongTypesAndBadSyntax) {
   EXPECT_THROW(core::parametersFromYaml("kp: [1, 2"), std::runtime_error);
   EXPECT_THROW(core::parametersFromYaml("- just\n- a list\n"), std::runtime_error);
   EXPECT_THROW(core::parametersFromYamlFile("/nonexistent/grasp.yaml"), std::runtime_error);
+}
+
+TEST(Parameters, YamlTakesThePapersBehaviourBack) {
+  // The paper's configuration over the shipped one, as the simulation's "paper" controller.
+  std::string base = tgc_test::readFile("config/tiago_gripper.yaml");
+  for (const char* key :
+       {"contact_detection:", "reapproach_distance:", "delay_compensation:", "settle_criterion:"}) {
+    base.replace(base.find(key), 1, "#");  // comment the shipped line out
+  }
+  const auto p =
+      core::parametersFromYaml(base +
+                               "\ncontact_detection: threshold\nreapproach_distance: .inf"
+                               "\ndelay_compensation: false\nsettle_criterion: each_cycle\n");
+  EXPECT_EQ(p.contact_detection, core::ContactDetection::kThreshold);
+  EXPECT_EQ(p.reapproach_distance, std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(p.delay_compensation);
+  EXPECT_EQ(p.settle_criterion, core::SettleCriterion::kEachCycle);
+  EXPECT_TRUE(yamlRejects(base + "\ncontact_detection: sometimes\n", "contact_detection",
+                          "not one of: threshold, cusum"));
+  EXPECT_TRUE(yamlRejects(base + "\nsettle_criterion: soon\n", "settle_criterion",
+                          "not one of: each_cycle, window"));
+  EXPECT_TRUE(
+      yamlRejects(base + "\ndelay_compensation: maybe\n", "delay_compensation", "cannot be read"));
 }
 
 TEST(Parameters, YamlValuesAreValidated) {

@@ -10,10 +10,14 @@ def gripper():
     return parameters, resources.gripper_urdf().read_text()
 
 
-def test_parameters_load_with_the_papers_values():
+def test_parameters_load_with_the_papers_values_and_what_goes_beyond_them():
     parameters, _ = gripper()
     assert parameters.tuning.kp == pytest.approx(1.9)
-    assert parameters.tuning.ki == pytest.approx(3.2)
+    assert parameters.tuning.ki == pytest.approx(6.2)  # with delay_compensation (paper: 3.2)
+    assert parameters.delay_compensation
+    assert parameters.settle_criterion == _core.SettleCriterion.WINDOW
+    assert parameters.contact_detection == _core.ContactDetection.CUSUM
+    assert parameters.max_sensor_latency == pytest.approx(0.2)
     assert parameters.tuning.noise_threshold == pytest.approx(0.21)
     assert [s.name for s in parameters.sensors] == ["left", "right"]
     assert _core.validate(parameters) == []

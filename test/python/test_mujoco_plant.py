@@ -100,13 +100,12 @@ def test_the_controller_core_grasps_the_tape_roll_on_the_mujoco_plant():
     from tactile_grasp_controller.simulation.grasp import GraspSetup, run_grasp
     from tactile_grasp_controller.simulation.objects import TAPE_ROLL
 
-    # 10 s: the light first touch is let go of and the roll pushed back by the other finger
-    # (reapproach_distance), so force closure comes at 1.6 s and the paper's gains need 6 s more.
-    tactile = run_grasp(GraspSetup(TAPE_ROLL, offset=0.012, plant_kind="mujoco", duration=10.0))
+    # The light first touch is let go of and the roll pushed back by the other finger
+    # (reapproach_distance): force closure comes at 1.6 s, FINISH about 2 s later.
+    tactile = run_grasp(GraspSetup(TAPE_ROLL, offset=0.012, plant_kind="mujoco"))
     assert tactile.closure.any() and tactile.outcome[-1] == 1  # FINISH: settled on 2 N
-    # Frozen once settled (measured within 0.1 N of the goal, noise sd 0.045 N), the true forces
-    # stay within 0.2 N of it.
-    assert tactile.force[-1] == pytest.approx([2.0, 2.0], abs=0.2)
+    done = int(np.argmax(tactile.outcome == 1))
+    assert tactile.force[done] == pytest.approx([2.0, 2.0], abs=0.15)
     assert abs(tactile.displacement) < 0.003  # it stopped where the object was
     baseline = run_grasp(
         GraspSetup(TAPE_ROLL, controller="baseline", offset=0.012, plant_kind="mujoco")

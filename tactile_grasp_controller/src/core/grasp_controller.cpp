@@ -90,7 +90,8 @@ GraspController::GraspController(const GraspParameters& parameters, const std::s
   active_sensor_.assign(n, 0);
   integrate_.assign(n, 1);
   forces_ = control_forces_ = Eigen::VectorXd::Zero(n);
-  settle_force_ = settle_stamp_ = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), kSettleSamples);
+  settle_force_ = settle_stamp_ =
+      Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), kSettleSamples);
   settle_next_.assign(n, 0);
   settle_count_.assign(n, 0);
   goals_ = Eigen::VectorXd::Zero(n);
@@ -504,8 +505,8 @@ void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajec
 
   const Eigen::VectorXd* dq = nullptr;
   if (any_force_control) {
-    dq = &law_.compute(tuning_, control_forces_, goals_, normals_, kinematics_.jacobian(), active_sensor_,
-                       active_joint_, integrate_, dt);
+    dq = &law_.compute(tuning_, control_forces_, goals_, normals_, kinematics_.jacobian(),
+                       active_sensor_, active_joint_, integrate_, dt);
   }
 
   for (std::size_t j = 0; j < nj; ++j) {

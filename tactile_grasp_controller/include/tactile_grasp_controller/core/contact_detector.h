@@ -33,7 +33,7 @@ struct ContactStatus {
   bool stale = false;
   bool invalid = false;  // the last accepted sample's force is NaN or infinite
   bool new_sample = false;
-  double force = 0.0;  // N, last valid force (0 before any)
+  double force = 0.0;   // N, last valid force (0 before any)
   double stamp = -1.0;  // s, acquisition stamp of that force (-1 before any)
   // s, stamp of the first sample of the evidence that declared the current contact: the first
   // of the streak above the threshold, or the CUSUM's change point (its first sample after its

@@ -78,8 +78,8 @@ struct GraspParameters {
   // stiffness times the sensor's motion into the object since the sample was taken (a Smith
   // predictor on Hooke's law), so that the sensors' latency is not in the loop. The paper's: off.
   bool delay_compensation = false;
-  double goal_tolerance = 0.05;    // N, |f - f_goal| within it counts as reached (FINISH)
-  double settle_time = 0.5;        // s, FINISH succeeds after this long within tolerance
+  double goal_tolerance = 0.05;  // N, |f - f_goal| within it counts as reached (FINISH)
+  double settle_time = 0.5;      // s, FINISH succeeds after this long within tolerance
   // each_cycle (every cycle within goal_tolerance for settle_time) or window (the mean and the
   // standard deviation of the new samples of the last settle_time, so that the sensor's noise
   // alone cannot keep FINISH from succeeding)

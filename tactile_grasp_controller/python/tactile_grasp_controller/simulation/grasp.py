@@ -33,7 +33,10 @@ PAPER_CONFIGURATION = {
     "reapproach_distance": math.inf,
     "delay_compensation": False,
     "max_sensor_latency": 0.1,
+    "settle_criterion": _core.SettleCriterion.EACH_CYCLE,
+    "ki": 3.2,
 }
+TUNING_FIELDS = ("kp", "ki", "stiffness", "noise_threshold", "mode")
 CORE_CONTROLLERS = ("paper", "tactile")
 # m, each sensing surface beyond its finger joint's position (the URDF's; both plants').
 FINGER_OFFSET = _core.PlantConfig().finger_offset
@@ -209,12 +212,17 @@ def trajectory_at(t: float, setup: GraspSetup) -> float:
 
 def make_parameters(setup: GraspSetup) -> _core.GraspParameters:
     parameters = _core.parameters_from_yaml_file(str(resources.gripper_config()))
-    overrides = {**(PAPER_CONFIGURATION if setup.controller == "paper" else {}), **setup.parameters}
-    for name, value in overrides.items():
-        if name in ("tuning", "sensors") or not hasattr(parameters, name):
-            raise ValueError(f"parameters: '{name}' is not a grasp parameter of this setup")
-        setattr(parameters, name, value)
+    # The authors' logic takes its gains from the paper's configuration too.
+    paper = setup.controller in ("paper", "authors")
+    overrides = {**(PAPER_CONFIGURATION if paper else {}), **setup.parameters}
     tuning = parameters.tuning
+    for name, value in overrides.items():
+        if name in TUNING_FIELDS:
+            setattr(tuning, name, value)
+        elif name in ("tuning", "sensors") or not hasattr(parameters, name):
+            raise ValueError(f"parameters: '{name}' is not a grasp parameter of this setup")
+        else:
+            setattr(parameters, name, value)
     if setup.kp is not None:
         tuning.kp = setup.kp
     if setup.ki is not None:
