@@ -168,3 +168,35 @@ TEST(ContactDetectorCusum, FindsALightPushTheThresholdMisses) {
   t += 0.01;
   EXPECT_TRUE(cusum.update(t, {0.12, t}).contact);
 }
+
+// An alarm on samples below release_threshold (allowed by the detector's own configuration,
+// refused by the grasp parameters' validation) does not release the contact on the next
+// sample: the release count starts at the contact.
+TEST(ContactDetectorCusum, ReleaseCountsOnlyFromTheContactOn) {
+  core::ContactDetector detector;
+  core::ContactDetector::Config config;
+  config.detection = core::ContactDetection::kCusum;
+  config.cusum_drift = 0.02;
+  config.cusum_threshold = 0.1;
+  config.release_threshold = 0.05;
+  config.release_samples = 3;
+  detector.configure(config);
+  int i = 0;
+  auto next = [&](double force) {
+    ++i;
+    return detector.update(0.01 * i, {force, 0.01 * i}).contact;
+  };
+  while (!next(0.04)) ASSERT_LT(i, 20);  // 0.02 N of evidence a sample, every sample "low"
+  EXPECT_TRUE(next(0.04));
+  EXPECT_TRUE(next(0.04));
+  EXPECT_FALSE(next(0.04));  // the third low sample after the contact releases it
+}
+
+TEST(CusumParameters, NeedTwiceTheReleaseThresholdAsTheSmallestForce) {
+  auto p = tgc_test::gripperParameters();
+  p.contact_min_force = 0.08;  // drift 0.04 N, below the 0.05 N release threshold
+  const auto errors = core::validate(p);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0].field, "contact_min_force");
+  EXPECT_NE(errors[0].message.find("twice release_threshold"), std::string::npos);
+}

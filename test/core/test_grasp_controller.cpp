@@ -561,3 +561,27 @@ TEST(GraspController, FinishStillSucceedsOnAnObjectFixedInTheWorld) {
     EXPECT_EQ(trace.outcome, core::GraspOutcome::kSucceeded) << seed;
   }
 }
+
+// settle_criterion window with a sensor faster than sensor_rate (178 Hz against 100): the ring
+// of 256 samples spans less than settle_time, and a full ring counts as the window.
+TEST(GraspController, WindowSettlesWithASensorFasterThanItsConfiguredRate) {
+  auto p = tgc_test::gripperParameters();
+  p.tuning.mode = core::ForceControlMode::kFinish;
+  p.settle_time = 2.0;  // 200 samples at the configured 100 Hz, 356 at 178 Hz
+  for (auto& sensor : p.sensors) sensor.goal_force = 1.0;
+  core::GraspController controller(p, tgc_test::gripperUrdf());
+  Eigen::VectorXd q = Eigen::VectorXd::Constant(2, 0.02);
+  controller.start(0.0, q);
+  std::vector<core::TactileSample> samples(2);
+  double t = 0.0, next_sample = 0.0;
+  for (int i = 0; i < 6000 && controller.status().outcome == core::GraspOutcome::kRunning; ++i) {
+    t += 0.001;
+    if (t >= next_sample) {
+      for (auto& sample : samples) sample = {1.0, t};  // on the goal
+      next_sample += 1.0 / 178.0;
+    }
+    q = controller.update(t, 0.001, q, q, samples);
+  }
+  EXPECT_EQ(controller.status().outcome, core::GraspOutcome::kSucceeded);
+  EXPECT_LT(t, 3.0);
+}

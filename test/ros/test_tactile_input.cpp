@@ -4,7 +4,7 @@
 // never freezes a sensor at 0 N, so the finger still stops at the first touch; a sender whose
 // clock is off by less than max_stamp_skew grasps normally; one off by more is stale, the grasp
 // holds, and the reason is in the state. And the removed force_closure_worker parameter is
-// ignored with a warning.
+// ignored with a warning, and non-finite parameters reach the core.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "fake_gripper_rig.h"
+#include "tactile_grasp_controller/ros/parameter_loading.h"
 
 using tgc_ros_test::kOffset;
 using tgc_ros_test::Rig;
@@ -146,6 +147,21 @@ TEST(TactileInput, TheRemovedForceClosureWorkerParameterIsIgnoredWithAWarning) {
 }
 
 }  // namespace
+
+// The paper's unbounded re-approach, `reapproach_distance: .inf`, set on the parameter server
+// (rosparam loads `.inf` as +inf) reaches the core as infinity, not as an unreadable `inf`.
+TEST(TactileInput, NonFiniteParametersReachTheCoreAsYamlSpellsThem) {
+  XmlRpc::XmlRpcValue grasp;
+  ASSERT_TRUE(ros::NodeHandle("topic_controller").getParam("grasp", grasp));
+  grasp["reapproach_distance"] = std::numeric_limits<double>::infinity();
+  const auto p = tactile_grasp_controller::ros_glue::parametersFromXmlRpc(grasp);
+  EXPECT_EQ(p.reapproach_distance, std::numeric_limits<double>::infinity());
+  XmlRpc::XmlRpcValue numbers;
+  numbers[0] = std::numeric_limits<double>::infinity();
+  numbers[1] = -std::numeric_limits<double>::infinity();
+  numbers[2] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(tactile_grasp_controller::ros_glue::toYaml(numbers), "[.inf, -.inf, .nan]");
+}
 
 int main(int argc, char** argv) {
   testing::InitGoogleTest(&argc, argv);

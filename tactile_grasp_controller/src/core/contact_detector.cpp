@@ -95,7 +95,11 @@ const ContactStatus& ContactDetector::update(double now, const TactileSample& sa
             status_.contact = above_count_ >= config_.contact_samples;
             status_.onset_stamp = streak_start_;
           }
-          if (!status_.contact) status_.onset_stamp = std::numeric_limits<double>::quiet_NaN();
+          if (status_.contact) {
+            below_count_ = 0;  // release needs release_samples low samples from now on
+          } else {
+            status_.onset_stamp = std::numeric_limits<double>::quiet_NaN();
+          }
         } else if (below_count_ >= config_.release_samples) {
           status_.contact = false;
           status_.onset_stamp = std::numeric_limits<double>::quiet_NaN();

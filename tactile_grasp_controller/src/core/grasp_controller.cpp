@@ -320,9 +320,10 @@ void GraspController::predictForces() {
   }
 }
 
-// settle_criterion window: the new samples of the last settle_time (their stamps) have a mean
-// within goal_tolerance of the goal and a standard deviation at most goal_tolerance; false
-// until the ring holds a sample at least settle_time older than the newest.
+// settle_criterion window: the new samples of the last settle_time (their stamps), at least
+// kMinSettleSamples of them, have a mean within goal_tolerance of the goal and a standard
+// deviation at most goal_tolerance; false until the ring holds a sample at least settle_time
+// older than the newest, or is full.
 bool GraspController::windowSettled(std::size_t s) const {
   const int count = settle_count_[s];
   if (count == 0) return false;
@@ -341,7 +342,10 @@ bool GraspController::windowSettled(std::size_t s) const {
     sum2 += settle_force_(s, i) * settle_force_(s, i);
     ++used;
   }
-  if (!covered || used == 0) return false;
+  // A full ring covers the window too (a sensor faster than sensor_rate); fewer than
+  // kMinSettleSamples samples say nothing of the noise.
+  covered = covered || count == kSettleSamples;
+  if (!covered || used < kMinSettleSamples) return false;
   const double mean = sum / used;
   const double variance = std::max(0.0, sum2 / used - mean * mean);
   const double tolerance = parameters_.goal_tolerance;

@@ -151,6 +151,14 @@ std::vector<ParameterError> validate(const GraspParameters& p) {
   check.range("contact_min_force", p.contact_min_force, 0.0, ParameterLimits::kMaxForce, false);
   check.range("false_alarms_per_hour", p.false_alarms_per_hour, 0.0, 3.6e6, false);
   check.range("sensor_rate", p.sensor_rate, 0.0, 1.0e5, false);
+  // The CUSUM alarms on samples above its drift; below release_threshold they would release
+  // the contact again at once (chatter).
+  if (p.contact_detection == ContactDetection::kCusum &&
+      p.contact_min_force / 2.0 < p.release_threshold) {
+    check.fail("contact_min_force", number(p.contact_min_force) +
+                                        " must be at least twice release_threshold " +
+                                        number(p.release_threshold) + " (contact_detection cusum)");
+  }
   if (p.reapproach_distance != std::numeric_limits<double>::infinity()) {
     check.range("reapproach_distance", p.reapproach_distance, 0.0, 1.0, true);
   }

@@ -1,5 +1,6 @@
 #include "tactile_grasp_controller/ros/parameter_loading.h"
 
+#include <cmath>
 #include <iomanip>
 #include <sstream>
 #include <stdexcept>
@@ -26,9 +27,18 @@ void emit(std::ostringstream& out, const XmlRpc::XmlRpcValue& v) {
     case XmlRpc::XmlRpcValue::TypeInt:
       out << static_cast<int>(value);
       break;
-    case XmlRpc::XmlRpcValue::TypeDouble:
-      out << std::setprecision(17) << static_cast<double>(value);
+    case XmlRpc::XmlRpcValue::TypeDouble: {
+      // YAML's spellings of the non-finite numbers (rosparam loads `.inf` as +inf).
+      const double number = static_cast<double>(value);
+      if (std::isnan(number)) {
+        out << ".nan";
+      } else if (std::isinf(number)) {
+        out << (number > 0 ? ".inf" : "-.inf");
+      } else {
+        out << std::setprecision(17) << number;
+      }
       break;
+    }
     case XmlRpc::XmlRpcValue::TypeString:
       quote(out, static_cast<std::string>(value));
       break;

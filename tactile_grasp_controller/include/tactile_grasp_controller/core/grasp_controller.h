@@ -180,6 +180,7 @@ class GraspController {
   Eigen::VectorXd control_forces_;  // what the PI law sees: forces_, or their prediction
   // settle_criterion window: each phase-III sensor's latest new samples (a ring per row).
   static constexpr int kSettleSamples = ParameterLimits::kMaxSettleSamples + 1;
+  static constexpr int kMinSettleSamples = 3;
   Eigen::MatrixXd settle_force_, settle_stamp_;
   std::vector<int> settle_next_, settle_count_;
   Eigen::MatrixXd normals_;

@@ -67,7 +67,7 @@ struct GraspParameters {
   int release_samples = 3;      // consecutive new samples below release_threshold to release
   double sensor_timeout = 0.1;  // s, a sensor without an accepted sample for this long is stale
   // s, largest offset between a sample's stamp and the controller's clock that is accepted:
-  // stamps later than now + skew or earlier than now - (sensor_timeout + skew) are rejected
+  // stamps later than now + skew or earlier than now - (max_sensor_latency + skew) are rejected
   double max_stamp_skew = 0.05;
   // s, the oldest a sample may be when it arrives (acquisition to the controller), beyond
   // max_stamp_skew: older samples are rejected. Staleness is judged by arrival, apart from it.
