@@ -197,6 +197,20 @@ TEST(GraspController, LostTouchReapproachesOnlyToWhereTheTouchBeganPlusTheBound)
   EXPECT_LT(traj(0), q(0) - 0.01);  // the trajectory went on closing
   // The other finger, never in contact, followed its trajectory.
   EXPECT_DOUBLE_EQ(q(1), traj(1));
+  // The other finger touches: the object is held from the other side, the cut is lifted, and
+  // the finger closes onto it at rejoin_speed, without a step towards the trajectory.
+  const double waiting = q(0);
+  for (int i = 0; i < 200; ++i) {
+    const double before = q(0);
+    t += 0.001;
+    traj.setConstant(std::max(0.0, 0.03 - speed * t));
+    samples[0] = {0.0, t - latency};
+    samples[1] = {0.5, t - latency};
+    q = controller.update(t, 0.001, q, traj, samples);
+    EXPECT_LE(std::abs(q(0) - before), p.rejoin_speed * 0.001 + 1e-12) << i;
+  }
+  EXPECT_EQ(controller.status().sensors[1].phase, core::Phase::kContact);
+  EXPECT_LT(q(0), waiting - 0.0009);  // 200 ms at rejoin_speed 5 mm/s: 1 mm closer
 }
 
 TEST(GraspController, ContactLostInPhaseThreeDropsToHoldingWithoutSqueezing) {
