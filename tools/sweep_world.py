@@ -5,9 +5,9 @@ last 5 s, which shows a force loop that rings) move with the simulated world's p
 --set is a variant of config/simulation_calibration.yaml (World field names, comma separated),
 run over the same seeds on one plant. The sweeps behind docs/simulation_calibration.md, e.g.
 
-  .venv/bin/python tools/sweep_world.py --object tape_roll --controller tactile \
+  .venv/bin/python tools/sweep_world.py --object tape_roll --controller paper \
       --set friction_mean=0.25,friction_std=0.06 --set friction_mean=0.33,friction_std=0.05
-  .venv/bin/python tools/sweep_world.py --experiment experiment1 --controller tactile \
+  .venv/bin/python tools/sweep_world.py --experiment experiment1 --controller paper \
       --set servo_stiffness=1000 --set servo_stiffness=1300
 """
 
@@ -67,7 +67,7 @@ def measure(args: tuple) -> tuple[float, float]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--object", choices=sorted(OBJECTS), default="tape_roll")
-    parser.add_argument("--controller", choices=experiments.CONTROLLERS, default="tactile")
+    parser.add_argument("--controller", choices=experiments.CONTROLLERS, default="paper")
     parser.add_argument("--plant", choices=("mujoco", "line"), default="mujoco")
     parser.add_argument(
         "--experiment", choices=("experiment2", "experiment1"), default="experiment2"
