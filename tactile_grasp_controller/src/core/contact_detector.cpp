@@ -87,18 +87,12 @@ const ContactStatus& ContactDetector::update(double now, const TactileSample& sa
           below_count_ = 0;
         }
         if (!status_.contact) {
-          if (config_.detection == ContactDetection::kCusum) {
-            if (cusum_.statistic() == 0.0) change_point_ = sample.stamp;
-            status_.contact = cusum_.update(sample.force);
-            status_.onset_stamp = change_point_;
-          } else {
-            status_.contact = above_count_ >= config_.contact_samples;
-            status_.onset_stamp = streak_start_;
-          }
-          if (status_.contact) {
+          const bool cusum = config_.detection == ContactDetection::kCusum;
+          if (cusum && cusum_.statistic() == 0.0) change_point_ = sample.stamp;
+          if (cusum ? cusum_.update(sample.force) : above_count_ >= config_.contact_samples) {
+            status_.contact = true;
+            status_.onset_stamp = cusum ? change_point_ : streak_start_;
             below_count_ = 0;  // release needs release_samples low samples from now on
-          } else {
-            status_.onset_stamp = std::numeric_limits<double>::quiet_NaN();
           }
         } else if (below_count_ >= config_.release_samples) {
           status_.contact = false;

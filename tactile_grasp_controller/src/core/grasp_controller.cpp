@@ -28,6 +28,9 @@ const GraspParameters& checked(const GraspParameters& p) {
 
 bool has(std::uint64_t mask, std::size_t bit) { return (mask >> bit) & 1u; }
 
+// The mask of every one of n sensors.
+std::uint64_t allSensors(std::size_t n) { return n >= 64 ? ~0ull : (1ull << n) - 1; }
+
 void copyFreshness(const ContactStatus& in, SensorStatus& out) {
   out.stale = in.stale;
   out.invalid = in.invalid;
@@ -101,7 +104,7 @@ GraspController::GraspController(const GraspParameters& parameters, const std::s
   rejoining_.assign(nj, 0);
   reapproached_.assign(nj, 0);
   clamp_direction_.assign(nj, 0);
-  hold_ = command_ = last_command_ = q_measured_ = trajectory_ = Eigen::VectorXd::Zero(nj);
+  hold_ = command_ = last_command_ = q_measured_ = Eigen::VectorXd::Zero(nj);
   first_contact_q_ = first_contact_along_ = Eigen::VectorXd::Zero(nj);
   history_q_ = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nj), kHistory);
   history_t_ = Eigen::VectorXd::Zero(kHistory);
@@ -196,7 +199,7 @@ const Eigen::VectorXd& GraspController::update(double now, double dt,
   recordFirstContacts();
   evaluateForceClosure();
   computeCommands(dt, q_trajectory);
-  applyEnvelope(dt);
+  applyEnvelope(dt, q_trajectory);
   updateOutcome(dt);
   return command_;
 }
@@ -391,19 +394,16 @@ double GraspController::reapproachLimit(std::size_t j, double wanted) {
   // m pushed past the first contact, for a command.
   auto into = [&](double q) { return (q - first_contact_q_(j)) * along; };
   if (into(last_command_(j)) <= distance + 1e-12) reapproached_[j] = 1;
-  const std::size_t n = detectors_.size();
-  const std::uint64_t all = n >= 64 ? ~0ull : (1ull << n) - 1;
   const bool held_elsewhere = (contact_mask_ & ~joint_sensor_mask_[j]) != 0;
-  if (reapproached_[j] && (held_elsewhere || touched_mask_ == all)) return wanted;
+  const bool all_touched = touched_mask_ == allSensors(detectors_.size());
+  if (reapproached_[j] && (held_elsewhere || all_touched)) return wanted;
   if (into(wanted) <= distance) return wanted;
   return first_contact_q_(j) + distance / along;
 }
 
 bool GraspController::predicateHolds(std::uint64_t mask) const {
   if (parameters_.closure_predicate == ClosurePredicate::kAllSensors) {
-    const std::size_t n = detectors_.size();
-    const std::uint64_t all = n >= 64 ? ~0ull : (1ull << n) - 1;
-    return mask == all;
+    return mask == allSensors(detectors_.size());
   }
   for (std::uint64_t subset : subset_masks_) {
     if ((mask & subset) == subset) return true;
@@ -482,7 +482,6 @@ bool GraspController::windsUp(std::size_t s) const {
 }
 
 void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajectory) {
-  trajectory_ = q_trajectory;
   const std::size_t n = detectors_.size();
   const std::size_t nj = status_.joints.size();
   for (std::size_t s = 0; s < n; ++s) {
@@ -526,10 +525,7 @@ void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajec
             std::isfinite(q_trajectory(j)) ? reapproachLimit(j, q_trajectory(j)) : last_command_(j);
         // Cut short of the trajectory: it keeps rejoining, so that lifting the cut later
         // cannot step the command.
-        if (command_(j) != q_trajectory(j) && rejoining_[j] == 0 &&
-            std::isfinite(q_trajectory(j))) {
-          rejoining_[j] = 1;
-        }
+        if (std::isfinite(q_trajectory(j)) && command_(j) != q_trajectory(j)) rejoining_[j] = 1;
         break;
       case Phase::kContact:
         command_(j) = hold_(j);
@@ -542,7 +538,7 @@ void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajec
   }
 }
 
-void GraspController::applyEnvelope(double dt) {
+void GraspController::applyEnvelope(double dt, const Eigen::VectorXd& q_trajectory) {
   const std::size_t n = detectors_.size();
   const std::size_t nj = status_.joints.size();
   const Eigen::MatrixXd& jacobian = kinematics_.jacobian();
@@ -582,7 +578,7 @@ void GraspController::applyEnvelope(double dt) {
                           : value < wanted                    ? 1
                           : value > wanted                    ? -1
                                                               : 0;
-    if (value == wanted && joint.phase == Phase::kTrajectory && wanted == trajectory_(j)) {
+    if (value == wanted && joint.phase == Phase::kTrajectory && wanted == q_trajectory(j)) {
       rejoining_[j] = 0;  // caught up with the trajectory: plain phase I again
     }
     command_(j) = value;
@@ -598,9 +594,8 @@ void GraspController::updateOutcome(double dt) {
     return;
   }
   const std::size_t n = detectors_.size();
-  const std::uint64_t all = n >= 64 ? ~0ull : (1ull << n) - 1;
   const bool window = parameters_.settle_criterion == SettleCriterion::kWindow;
-  bool settled = force_control_mask_ == all;
+  bool settled = force_control_mask_ == allSensors(n);
   for (std::size_t s = 0; settled && s < n; ++s) {
     const auto& sensor = status_.sensors[s];
     settled = !faulty(sensor) &&

@@ -150,7 +150,7 @@ class GraspController {
   void enterForceControl(std::uint64_t mask);
   void breakForceClosure();
   void computeCommands(double dt, const Eigen::VectorXd& q_trajectory);
-  void applyEnvelope(double dt);
+  void applyEnvelope(double dt, const Eigen::VectorXd& q_trajectory);
   void updateOutcome(double dt);
   bool windsUp(std::size_t sensor) const;
   void refreshJointPhases();
@@ -201,7 +201,7 @@ class GraspController {
   Eigen::MatrixXd history_q_;
   Eigen::VectorXd history_t_;
   int history_next_ = 0, history_size_ = 0;
-  Eigen::VectorXd hold_, command_, last_command_, q_measured_, trajectory_;
+  Eigen::VectorXd hold_, command_, last_command_, q_measured_;
 
   // Force closure bookkeeping.
   bool closure_dirty_ = false;  // the contact set changed since the last evaluation
