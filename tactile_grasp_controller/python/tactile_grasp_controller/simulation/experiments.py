@@ -95,42 +95,42 @@ def trial_setup(world: World, plant: str, obj: ObjectSpec, controller: str, seed
     )
 
 
+def _condition(condition: str, trials: int, world: World, plant: str, obj, controller, **kw):
+    """One condition's trials, one per seed: ("<condition>/seedN", its trial_setup)."""
+    for seed in range(1, trials + 1):
+        yield f"{condition}/seed{seed}", trial_setup(world, plant, obj, controller, seed, **kw)
+
+
 def experiment1_setups(trials: int, plant: str, world: World):
     """Squeeze of the soft tape roll, centred: its diameter during and after the grasp."""
     for controller in CONTROLLERS:
-        for seed in range(1, trials + 1):
-            yield (
-                f"tape_roll/{controller}/seed{seed}",
-                trial_setup(
-                    world,
-                    plant,
-                    TAPE_ROLL,
-                    controller,
-                    seed,
-                    centred=True,
-                    goal_force=GOAL_FORCE,
-                    duration=GRASP_DURATION,
-                ),
-            )
+        yield from _condition(
+            f"tape_roll/{controller}",
+            trials,
+            world,
+            plant,
+            TAPE_ROLL,
+            controller,
+            centred=True,
+            goal_force=GOAL_FORCE,
+            duration=GRASP_DURATION,
+        )
 
 
 def experiment2_setups(trials: int, plant: str, world: World):
     """The object placed towards the left finger: how far each controller pushes it."""
     for obj in (STYROFOAM, TAPE_ROLL, GLASS_BOTTLE):
         for controller in CONTROLLERS:
-            for seed in range(1, trials + 1):
-                yield (
-                    f"{obj.name}/{controller}/seed{seed}",
-                    trial_setup(
-                        world,
-                        plant,
-                        obj,
-                        controller,
-                        seed,
-                        goal_force=GOAL_FORCE,
-                        duration=GRASP_DURATION,
-                    ),
-                )
+            yield from _condition(
+                f"{obj.name}/{controller}",
+                trials,
+                world,
+                plant,
+                obj,
+                controller,
+                goal_force=GOAL_FORCE,
+                duration=GRASP_DURATION,
+            )
 
 
 def disturbances(seed: int, count: int = 3) -> list[tuple[float, float, float]]:
@@ -188,19 +188,16 @@ def first_touch_setups(trials: int, plant: str, world: World):
     for variant, changes in FIRST_TOUCH_WORLDS.items():
         trial_world = dataclasses.replace(world, **changes)
         for controller in FIRST_TOUCH_CONTROLLERS:
-            for seed in range(1, trials + 1):
-                yield (
-                    f"tape_roll/{variant}/{controller}/seed{seed}",
-                    trial_setup(
-                        trial_world,
-                        plant,
-                        TAPE_ROLL,
-                        controller,
-                        seed,
-                        goal_force=GOAL_FORCE,
-                        duration=FIRST_TOUCH_DURATION,
-                    ),
-                )
+            yield from _condition(
+                f"tape_roll/{variant}/{controller}",
+                trials,
+                trial_world,
+                plant,
+                TAPE_ROLL,
+                controller,
+                goal_force=GOAL_FORCE,
+                duration=FIRST_TOUCH_DURATION,
+            )
 
 
 # Beyond the paper: the sensors' latency (issue 12, item 3). Centred objects, FINISH at 2 N,
@@ -219,20 +216,17 @@ def latency_setups(trials: int, plant: str, world: World):
         for latency in LATENCIES:
             late = dataclasses.replace(noisy, sensor_latency=latency)
             for controller in FIRST_TOUCH_CONTROLLERS:
-                for seed in range(1, trials + 1):
-                    yield (
-                        f"{obj.name}/lat{latency * 1e3:.0f}ms/{controller}/seed{seed}",
-                        trial_setup(
-                            late,
-                            plant,
-                            obj,
-                            controller,
-                            seed,
-                            centred=True,
-                            goal_force=GOAL_FORCE,
-                            duration=LATENCY_DURATION,
-                        ),
-                    )
+                yield from _condition(
+                    f"{obj.name}/lat{latency * 1e3:.0f}ms/{controller}",
+                    trials,
+                    late,
+                    plant,
+                    obj,
+                    controller,
+                    centred=True,
+                    goal_force=GOAL_FORCE,
+                    duration=LATENCY_DURATION,
+                )
 
 
 # Beyond the paper, in the lift experiment at GOAL_FORCE only: the box turned by a yaw, the
@@ -250,21 +244,18 @@ def lift_setups(trials: int, plant: str, world: World):
     for obj, pose, goals in cases:
         for controller in CONTROLLERS:
             for goal in goals if controller != "baseline" else (GOAL_FORCE,):
-                for seed in range(1, trials + 1):
-                    yield (
-                        f"{obj.name}/{controller}/goal{goal}/seed{seed}",
-                        trial_setup(
-                            world,
-                            plant,
-                            obj,
-                            controller,
-                            seed,
-                            goal_force=goal,
-                            duration=LIFT_DURATION,
-                            lift_start=LIFT_START,
-                            **pose,
-                        ),
-                    )
+                yield from _condition(
+                    f"{obj.name}/{controller}/goal{goal}",
+                    trials,
+                    world,
+                    plant,
+                    obj,
+                    controller,
+                    goal_force=goal,
+                    duration=LIFT_DURATION,
+                    lift_start=LIFT_START,
+                    **pose,
+                )
 
 
 EXPERIMENTS = {

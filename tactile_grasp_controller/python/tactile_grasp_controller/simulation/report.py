@@ -549,12 +549,9 @@ def write_report(
                 experiment3_table(r, analysed),
                 (f"experiment 3, {label}", fig.relative_to(out)),
             )
-    for plant in plants:
-        r = results.get(("first_touch", plant))
-        if r is None:
-            continue
-        parts += _section(
-            f"Beyond the paper: first touch ({PLANT_LABELS[plant]})",
+    beyond = {  # experiment: (what it shows, its introduction, its table)
+        "first_touch": (
+            "first touch",
             "The tape roll placed as in experiment 2, goal 2 N, in the calibrated world and "
             "with the issue's low table friction (static 0.30, kinetic 0.25). The paper's "
             "fixed threshold misses a push below f_theta until the noise crosses it; this "
@@ -562,21 +559,25 @@ def write_report(
             "touch, re-approaches no further than `reapproach_distance` past where the touch "
             "began, so the other finger pushes the roll back (README, *How the controller "
             "decides*).",
-            first_touch_table(r, analysed),
-        )
-    for plant in plants:
-        r = results.get(("latency", plant))
-        if r is None:
-            continue
-        parts += _section(
-            f"Beyond the paper: late sensors ({PLANT_LABELS[plant]})",
+            lambda r: first_touch_table(r, analysed),
+        ),
+        "latency": (
+            "late sensors",
             f"Centred objects, FINISH at {GOAL_FORCE:.0f} N, with "
             f"{LATENCY_NOISE_FACTOR}x the world's noise and the sensors' latency at "
             + " and ".join(f"{x * 1e3:.0f}" for x in LATENCIES)
             + " ms. This controller's force law predicts each force to the present "
             "(`delay_compensation`) and accepts samples up to `max_sensor_latency` old.",
-            latency_table(r),
-        )
+            latency_table,
+        ),
+    }
+    for name, (shows, intro, table) in beyond.items():
+        for plant in plants:
+            r = results.get((name, plant))
+            if r is not None:
+                parts += _section(
+                    f"Beyond the paper: {shows} ({PLANT_LABELS[plant]})", intro, table(r)
+                )
     if any(name == "first_touch" for name, _ in results):
         parts += _section(
             "Beyond the paper: false contacts on noise alone",
