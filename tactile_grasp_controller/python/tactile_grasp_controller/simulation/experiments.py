@@ -178,7 +178,8 @@ FIRST_TOUCH_WORLDS = {
     "calibrated": {},
     "low_friction": {"friction_mean": 0.30, "friction_std": 0.0, "kinetic_ratio": 0.25 / 0.30},
 }
-FIRST_TOUCH_CONTROLLERS = ("paper", "authors", "tactile")
+# The experiments beyond the paper compare these: paper's configuration, authors' logic, default.
+BEYOND_PAPER_CONTROLLERS = ("paper", "authors", "tactile")
 FIRST_TOUCH_DURATION = 5.0  # s: both fingers are closed on the roll by 2 s
 
 
@@ -187,7 +188,7 @@ def first_touch_setups(trials: int, plant: str, world: World):
     CUSUM and the bounded re-approach of this package's default."""
     for variant, changes in FIRST_TOUCH_WORLDS.items():
         trial_world = dataclasses.replace(world, **changes)
-        for controller in FIRST_TOUCH_CONTROLLERS:
+        for controller in BEYOND_PAPER_CONTROLLERS:
             yield from _condition(
                 f"tape_roll/{variant}/{controller}",
                 trials,
@@ -215,7 +216,7 @@ def latency_setups(trials: int, plant: str, world: World):
     for obj in (TAPE_ROLL, GLASS_BOTTLE):
         for latency in LATENCIES:
             late = dataclasses.replace(noisy, sensor_latency=latency)
-            for controller in FIRST_TOUCH_CONTROLLERS:
+            for controller in BEYOND_PAPER_CONTROLLERS:
                 yield from _condition(
                     f"{obj.name}/lat{latency * 1e3:.0f}ms/{controller}",
                     trials,

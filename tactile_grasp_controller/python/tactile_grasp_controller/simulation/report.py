@@ -21,10 +21,10 @@ from tactile_grasp_controller import _core
 from tactile_grasp_controller.analysis import figures, grasp_metrics, tables
 from tactile_grasp_controller.analysis.recording import Grasp, read_grasps
 from tactile_grasp_controller.simulation.experiments import (
+    BEYOND_PAPER_CONTROLLERS,
     CONTROLLERS,
     DISTURBANCE_WINDOW,
     FINISH_WITHIN,
-    FIRST_TOUCH_CONTROLLERS,
     FIRST_TOUCH_WORLDS,
     GOAL_FORCE,
     KI_VALUES,
@@ -229,14 +229,14 @@ def experiment3_table(result: ExperimentResult, analysed: dict[str, Analysed]) -
 def first_touch_table(result: ExperimentResult, analysed: dict[str, Analysed]) -> str:
     """The tape roll's displacement per world variant and controller, and how many trials
     pushed it more than 5 mm (a first touch that went unfelt until the other finger came)."""
-    head = " | ".join(f"{LABELS[c]} [mm]" for c in FIRST_TOUCH_CONTROLLERS)
+    head = " | ".join(f"{LABELS[c]} [mm]" for c in BEYOND_PAPER_CONTROLLERS)
     rows = [
         f"| table friction | {head} | pushed > 5 mm (same order) |",
-        "|" + " --- |" * (2 + len(FIRST_TOUCH_CONTROLLERS)),
+        "|" + " --- |" * (2 + len(BEYOND_PAPER_CONTROLLERS)),
     ]
     for variant in FIRST_TOUCH_WORLDS:
         cells, misses = [], []
-        for controller in FIRST_TOUCH_CONTROLLERS:
+        for controller in BEYOND_PAPER_CONTROLLERS:
             moved = [
                 abs(analysed[t.name].metrics.object_displacement)
                 for t in result.select(w=variant, c=controller)
@@ -267,17 +267,17 @@ def latency_table(result: ExperimentResult) -> str:
     """FINISH within FINISH_WITHIN s of force closure, per object, latency and controller, and
     the true forces' jitter at the end. The authors' logic 'succeeds' at the first instant both
     readings reach the goal (their code), so its success says less."""
-    head = " | ".join(f"{LABELS[c]}" for c in FIRST_TOUCH_CONTROLLERS)
+    head = " | ".join(f"{LABELS[c]}" for c in BEYOND_PAPER_CONTROLLERS)
     rows = [
         f"| object | latency [ms] | FINISH within {FINISH_WITHIN:.0f} s: {head} | "
         f"force sd at the end [N]: {head} |",
-        "|" + " --- |" * (2 + 2 * len(FIRST_TOUCH_CONTROLLERS)),
+        "|" + " --- |" * (2 + 2 * len(BEYOND_PAPER_CONTROLLERS)),
     ]
     for obj in dict.fromkeys(t.name.split("/")[2] for t in result.trials):
         for latency in LATENCIES:
             key = f"lat{latency * 1e3:.0f}ms"
             done, jitter = [], []
-            for controller in FIRST_TOUCH_CONTROLLERS:
+            for controller in BEYOND_PAPER_CONTROLLERS:
                 trials = result.select(o=obj, l=key, c=controller)
                 if not trials:
                     continue
