@@ -33,3 +33,5 @@ uint32 events            # GraspEvent bits of this cycle (see grasp_controller.h
 # Appended fields (older readers ignore them), per sensor in the order of sensor_names.
 bool[] invalid            # the last accepted sample's force was NaN or infinite
 uint32[] rejected_samples # samples rejected for their stamp (non-finite, future, backwards, old)
+# Appended: of the grasp.
+float64 stiffness         # N/m, the k of eq. (3) in use (learnt with stiffness_estimation)

@@ -491,6 +491,8 @@ core::GraspParameters lateSensorParameters(bool beyond_paper, double goal) {
     p.delay_compensation = false;
     p.settle_criterion = core::SettleCriterion::kEachCycle;
     p.max_sensor_latency = 0.1;
+    p.stiffness_estimation = false;
+    p.proportional_cutoff = std::numeric_limits<double>::infinity();
     p.tuning.ki = 3.2;
   }
   for (auto& sensor : p.sensors) sensor.goal_force = goal;
@@ -563,7 +565,7 @@ TEST(GraspController, FinishSucceedsWithLateNoisySensorsWhenTheForceIsPredicted)
 // The prediction assumes a grasped object moves with the fingers (the squeeze, not one
 // finger's motion, indents it). An object that cannot move at all (the spring plant's, fixed
 // in the world) makes the fingers' difference ring for a while, but FINISH still succeeds on
-// every seed, later.
+// every seed, later (within 8.3 s of the start with the learnt k, 2.4-5.8 s on 9 seeds of 10).
 TEST(GraspController, FinishStillSucceedsOnAnObjectFixedInTheWorld) {
   for (std::uint32_t seed = 1; seed <= 10; ++seed) {
     tgc_test::SpringGripperConfig plant;
@@ -571,9 +573,137 @@ TEST(GraspController, FinishStillSucceedsOnAnObjectFixedInTheWorld) {
     plant.noise_std = 1.5 * 0.045;
     plant.seed = seed;
     core::GraspController controller(lateSensorParameters(true, 2.0), tgc_test::gripperUrdf());
-    const auto trace = tgc_test::runGripperLoop(controller, plant, 8.0);
+    const auto trace = tgc_test::runGripperLoop(controller, plant, 12.0);
     EXPECT_EQ(trace.outcome, core::GraspOutcome::kSucceeded) << seed;
   }
+}
+
+namespace {
+
+struct HoldResult {
+  double jitter = 0.0;   // N, sd of the true mean force over the last 3 s
+  double plastic = 0.0;  // m, permanent deformation of the diameter
+};
+
+// HOLD for 8 s on the core's 1-D plant with the fitted sensor (100 Hz, 80 ms, 0.045 N) and
+// servo, the object centred, the controller's k = `ratio` times the object's.
+HoldResult holdWithMisjudgedStiffness(core::GraspParameters p, const core::ObjectConfig& object,
+                                      double goal, double ratio, std::uint32_t seed) {
+  p.tuning.mode = core::ForceControlMode::kHold;
+  p.tuning.stiffness = ratio * object.stiffness;
+  for (auto& sensor : p.sensors) sensor.goal_force = goal;
+  core::PlantConfig config;
+  config.object = object;
+  config.servo.continuous_effort = 12.5;
+  config.load_cell.latency = 0.08;
+  config.seed = seed;
+  core::GripperPlant plant(config, 0.044, 0.044);
+  core::GraspController controller(p, tgc_test::gripperUrdf());
+  Eigen::VectorXd q(2), traj(2);
+  q << plant.position(0), plant.position(1);
+  controller.start(0.0, q);
+  double sum = 0.0, sum2 = 0.0;
+  int count = 0;
+  for (int i = 0; i < 8000; ++i) {
+    const double t = i * 0.001;
+    q << plant.position(0), plant.position(1);
+    traj.setConstant(0.022 * (1.0 + std::cos(M_PI * std::min(t / 2.0, 1.0))));
+    const std::vector<core::TactileSample> samples{plant.sample(0), plant.sample(1)};
+    const Eigen::VectorXd& cmd = controller.update(t, 0.001, q, traj, samples);
+    plant.step(0.001, cmd(0), cmd(1));
+    if (t >= 5.0) {
+      const double f = 0.5 * (plant.contactForce(0) + plant.contactForce(1));
+      sum += f;
+      sum2 += f * f;
+      ++count;
+    }
+  }
+  const double mean = sum / count;
+  return {std::sqrt(std::max(0.0, sum2 / count - mean * mean)), plant.plasticDeformation()};
+}
+
+core::ObjectConfig glassBottle() {
+  core::ObjectConfig bottle;
+  bottle.mass = 0.265;
+  bottle.diameter = 0.058;
+  bottle.stiffness = 2500.0;
+  bottle.damping = 5.0;
+  bottle.elastic_limit = 0.02;
+  bottle.hardening = 0.9;
+  return bottle;
+}
+
+}  // namespace
+
+// stiffness_estimation with the shipped configuration: for a k misjudged from x0.2 to x5 the
+// force in HOLD jitters at most 1.5 times as much as with the right k (which is the noise's
+// doing alone) and the roll keeps no more permanent deformation, at a goal below its elastic
+// limit. The paper's fixed-k loop at x0.2 rings (and flattens the roll): the test can fail.
+TEST(GraspController, LearntStiffnessKeepsTheLoopStableForAMisjudgedK) {
+  core::ObjectConfig roll;  // the plant's default object: the tape roll, yield at 2 N
+  const std::vector<std::pair<core::ObjectConfig, double>> cases{{roll, 1.5}, {glassBottle(), 2.0}};
+  for (const auto& [object, goal] : cases) {
+    for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+      const auto shipped = tgc_test::gripperParameters();
+      const HoldResult right = holdWithMisjudgedStiffness(shipped, object, goal, 1.0, seed);
+      for (double ratio : {0.2, 0.5, 2.0, 5.0}) {
+        const HoldResult r = holdWithMisjudgedStiffness(shipped, object, goal, ratio, seed);
+        EXPECT_LE(r.jitter, 1.5 * right.jitter) << object.stiffness << " x" << ratio << " " << seed;
+        EXPECT_LE(r.plastic, right.plastic + 1e-5) << object.stiffness << " x" << ratio;
+      }
+      const HoldResult paper =
+          holdWithMisjudgedStiffness(lateSensorParameters(false, goal), object, goal, 0.2, seed);
+      EXPECT_GT(paper.jitter, 10.0 * right.jitter) << object.stiffness << " " << seed;
+    }
+  }
+}
+
+// FINISH at 1.5x the calibrated noise and 80 ms within 3 s of force closure, for a k
+// misjudged x0.2 and x5, on every seed.
+TEST(GraspController, FinishSucceedsWithAMisjudgedKOnceItIsLearnt) {
+  core::ObjectConfig roll;
+  for (const auto& object : {roll, glassBottle()}) {
+    for (double ratio : {0.2, 5.0}) {
+      for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+        auto p = lateSensorParameters(true, 2.0);
+        p.tuning.stiffness = ratio * object.stiffness;
+        const double after = finishAfterClosure(p, object, 0.08, 1.5 * 0.045, seed);
+        EXPECT_GE(after, 0.0) << object.stiffness << " x" << ratio << " " << seed;
+        EXPECT_LE(after, 3.0) << object.stiffness << " x" << ratio << " " << seed;
+      }
+    }
+  }
+}
+
+// A k set at run time is the estimator's new prior: what was learnt is dropped, and the
+// status reports the k in use.
+TEST(GraspController, ATuningsStiffnessResetsTheEstimate) {
+  auto p = lateSensorParameters(true, 2.0);
+  p.tuning.stiffness = 200.0;
+  core::PlantConfig config;
+  config.load_cell.latency = 0.08;
+  core::GripperPlant plant(config, 0.044, 0.044);
+  core::GraspController controller(p, tgc_test::gripperUrdf());
+  Eigen::VectorXd q(2), traj(2);
+  q << plant.position(0), plant.position(1);
+  controller.start(0.0, q);
+  EXPECT_EQ(controller.status().stiffness, 200.0);
+  for (int i = 0; i < 3000; ++i) {
+    const double t = i * 0.001;
+    q << plant.position(0), plant.position(1);
+    traj.setConstant(0.022 * (1.0 + std::cos(M_PI * std::min(t / 2.0, 1.0))));
+    const std::vector<core::TactileSample> samples{plant.sample(0), plant.sample(1)};
+    const Eigen::VectorXd& cmd = controller.update(t, 0.001, q, traj, samples);
+    plant.step(0.001, cmd(0), cmd(1));
+  }
+  EXPECT_NEAR(controller.status().stiffness, 1000.0, 150.0);  // the roll's
+  auto tuning = controller.tuning();
+  tuning.stiffness = 3000.0;
+  controller.setTuning(tuning);
+  EXPECT_EQ(controller.status().stiffness, 3000.0);
+  tuning.kp = 1.0;  // the same k: the estimate stays
+  controller.setTuning(tuning);
+  EXPECT_EQ(controller.status().stiffness, 3000.0);
 }
 
 // settle_criterion window with a sensor faster than sensor_rate (178 Hz against 100): the ring

@@ -26,7 +26,8 @@ struct LawFixture {
     jacobian(4, 1) = -1.0;
   }
   const Eigen::VectorXd& step(double dt = 0.001) {
-    return law.compute(tuning, forces, goals, normals, jacobian, sensors, joints, integrate, dt);
+    return law.compute(tuning, forces, forces, goals, normals, jacobian, sensors, joints, integrate,
+                       dt);
   }
 };
 

@@ -69,6 +69,10 @@ TEST(Parameters, TiagoConfigHasThePapersValuesWhereItDoesNotGoBeyondThem) {
   EXPECT_EQ(p.contact_detection, core::ContactDetection::kCusum);
   EXPECT_DOUBLE_EQ(p.reapproach_distance, 0.00025);
   EXPECT_DOUBLE_EQ(p.max_sensor_latency, 0.2);
+  EXPECT_TRUE(p.stiffness_estimation);
+  EXPECT_DOUBLE_EQ(p.stiffness_memory, 0.3);
+  EXPECT_DOUBLE_EQ(p.stiffness_min_excitation, 5e-5);
+  EXPECT_DOUBLE_EQ(p.proportional_cutoff, 2.0);
   EXPECT_DOUBLE_EQ(p.tuning.noise_threshold, 0.21);
   EXPECT_EQ(p.contact_samples, 1);
   ASSERT_EQ(p.sensors.size(), 2u);
@@ -99,6 +103,21 @@ TEST(Parameters, EveryInvalidFieldIsNamedWithItsRange) {
       {[](auto& p) { p.reapproach_distance = -0.001; }, "reapproach_distance", "must be in [0, 1]"},
       {[&](auto& p) { p.reapproach_distance = nan; }, "reapproach_distance", "out of range"},
       {[](auto& p) { p.max_sensor_latency = 0; }, "max_sensor_latency", "must be in (0, 10]"},
+      {[](auto& p) { p.stiffness_min = 0.5; }, "stiffness_min", "must be in [1,"},
+      {[](auto& p) { p.stiffness_max = 50.0; }, "stiffness_max", "at least stiffness_min"},
+      {[](auto& p) {
+         p.stiffness_estimation = true;
+         p.tuning.stiffness = 50000.0;
+       },
+       "stiffness", "must lie within [stiffness_min"},
+      {[](auto& p) { p.stiffness_memory = 0; }, "stiffness_memory", "must be in (0, 3600]"},
+      {[&](auto& p) { p.stiffness_min_excitation = nan; }, "stiffness_min_excitation",
+       "out of range"},
+      {[](auto& p) { p.proportional_cutoff = 0; }, "proportional_cutoff", "must be in (0,"},
+      {[&](auto& p) { p.proportional_cutoff = nan; }, "proportional_cutoff", "out of range"},
+      {[](auto& p) { p.drift_ki = -1; }, "drift_ki", "must be in [0, 1000]"},
+      {[](auto& p) { p.drift_kp = 2000; }, "drift_kp", "must be in [0, 1000]"},
+      {[](auto& p) { p.drift_max_offset = 2; }, "drift_max_offset", "must be in [0, 1]"},
       {[](auto& p) { p.settle_criterion = static_cast<core::SettleCriterion>(5); },
        "settle_criterion", "each_cycle or window"},
       {[](auto& p) {
@@ -239,18 +258,21 @@ TEST(Parameters, YamlRejectsUnknownKeysWrongTypesAndBadSyntax) {
 TEST(Parameters, YamlTakesThePapersBehaviourBack) {
   // The paper's configuration over the shipped one, as the simulation's "paper" controller.
   std::string base = tgc_test::readFile("config/tiago_gripper.yaml");
-  for (const char* key :
-       {"contact_detection:", "reapproach_distance:", "delay_compensation:", "settle_criterion:"}) {
+  for (const char* key : {"contact_detection:", "reapproach_distance:", "delay_compensation:",
+                          "settle_criterion:", "stiffness_estimation:", "proportional_cutoff:"}) {
     base.replace(base.find(key), 1, "#");  // comment the shipped line out
   }
   const auto p =
       core::parametersFromYaml(base +
                                "\ncontact_detection: threshold\nreapproach_distance: .inf"
-                               "\ndelay_compensation: false\nsettle_criterion: each_cycle\n");
+                               "\ndelay_compensation: false\nsettle_criterion: each_cycle"
+                               "\nstiffness_estimation: false\nproportional_cutoff: .inf\n");
   EXPECT_EQ(p.contact_detection, core::ContactDetection::kThreshold);
   EXPECT_EQ(p.reapproach_distance, std::numeric_limits<double>::infinity());
   EXPECT_FALSE(p.delay_compensation);
   EXPECT_EQ(p.settle_criterion, core::SettleCriterion::kEachCycle);
+  EXPECT_FALSE(p.stiffness_estimation);
+  EXPECT_EQ(p.proportional_cutoff, std::numeric_limits<double>::infinity());
   EXPECT_TRUE(yamlRejects(base + "\ncontact_detection: sometimes\n", "contact_detection",
                           "not one of: threshold, cusum"));
   EXPECT_TRUE(yamlRejects(base + "\nsettle_criterion: soon\n", "settle_criterion",

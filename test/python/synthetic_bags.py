@@ -158,6 +158,7 @@ class BagBuilder:
             events=0,
             invalid=np.zeros(2, dtype=bool),
             rejected_samples=np.zeros(2, dtype=np.uint32),
+            stiffness=1000.0,
         )
         self.write("/gripper_controller/grasp_state", messages.own_type("GraspState"), t, message)
 

@@ -174,6 +174,16 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("goal_tolerance", &GraspParameters::goal_tolerance)
       .def_readwrite("settle_time", &GraspParameters::settle_time)
       .def_readwrite("settle_criterion", &GraspParameters::settle_criterion)
+      .def_readwrite("stiffness_estimation", &GraspParameters::stiffness_estimation)
+      .def_readwrite("stiffness_min", &GraspParameters::stiffness_min)
+      .def_readwrite("stiffness_max", &GraspParameters::stiffness_max)
+      .def_readwrite("stiffness_memory", &GraspParameters::stiffness_memory)
+      .def_readwrite("stiffness_min_excitation", &GraspParameters::stiffness_min_excitation)
+      .def_readwrite("proportional_cutoff", &GraspParameters::proportional_cutoff)
+      .def_readwrite("drift_compensation", &GraspParameters::drift_compensation)
+      .def_readwrite("drift_kp", &GraspParameters::drift_kp)
+      .def_readwrite("drift_ki", &GraspParameters::drift_ki)
+      .def_readwrite("drift_max_offset", &GraspParameters::drift_max_offset)
       .def_readwrite("jacobian_damping", &GraspParameters::jacobian_damping)
       .def_readwrite("max_delta_q", &GraspParameters::max_delta_q)
       .def_readwrite("backoff_speed", &GraspParameters::backoff_speed)
@@ -182,6 +192,22 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("friction_coefficient", &GraspParameters::friction_coefficient)
       .def_readwrite("torsion_coefficient", &GraspParameters::torsion_coefficient)
       .def_readwrite("friction_cone_edges", &GraspParameters::friction_cone_edges);
+
+  py::class_<StiffnessEstimator>(m, "StiffnessEstimator",
+                                 "The RLS estimate of k of stiffness_estimation.")
+      .def(py::init([](const GraspParameters& p) {
+             StiffnessEstimator estimator;
+             estimator.configure(stiffnessEstimatorConfig(p));
+             estimator.reset(p.tuning.stiffness);
+             return estimator;
+           }),
+           py::arg("parameters"))
+      .def("reset", &StiffnessEstimator::reset, py::arg("prior"))
+      .def("restart", &StiffnessEstimator::restart)
+      .def("update", &StiffnessEstimator::update, py::arg("squeeze"), py::arg("force"))
+      .def_property_readonly("estimate", &StiffnessEstimator::estimate)
+      .def_property_readonly("excitation", &StiffnessEstimator::excitation)
+      .def_property_readonly("learning", &StiffnessEstimator::learning);
 
   py::class_<CusumDesign>(m, "CusumDesign")
       .def_readonly("drift", &CusumDesign::drift)
@@ -254,6 +280,8 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("outcome", &GraspStatus::outcome)
       .def_readonly("unsettled_sensor", &GraspStatus::unsettled_sensor)
       .def_readonly("force_control_time", &GraspStatus::force_control_time)
+      .def_readonly("stiffness", &GraspStatus::stiffness)
+      .def_readonly("frame_error", &GraspStatus::frame_error)
       .def_readonly("events", &GraspStatus::events)
       .def_readonly("joint_state_invalid", &GraspStatus::joint_state_invalid);
 

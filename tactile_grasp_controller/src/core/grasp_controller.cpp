@@ -59,6 +59,19 @@ ContactDetector::Config contactDetectorConfig(const GraspParameters& p) {
   return config;
 }
 
+StiffnessEstimator::Config stiffnessEstimatorConfig(const GraspParameters& p) {
+  StiffnessEstimator::Config config;
+  config.floor = p.stiffness_min;
+  config.ceiling = p.stiffness_max;
+  config.forgetting = std::exp(-1.0 / (p.stiffness_memory * p.sensor_rate));
+  config.min_excitation = p.stiffness_min_excitation;
+  return config;
+}
+
+ObjectFrame::Config objectFrameConfig(const GraspParameters& p) {
+  return {p.drift_kp, p.drift_ki, p.drift_max_offset};
+}
+
 GraspController::GraspController(const GraspParameters& parameters, const std::string& urdf_xml)
     : parameters_(checked(parameters)),
       tuning_(parameters.tuning),
@@ -92,7 +105,13 @@ GraspController::GraspController(const GraspParameters& parameters, const std::s
 
   active_sensor_.assign(n, 0);
   integrate_.assign(n, 1);
-  forces_ = control_forces_ = Eigen::VectorXd::Zero(n);
+  forces_ = control_forces_ = proportional_forces_ = Eigen::VectorXd::Zero(n);
+  estimator_.configure(stiffnessEstimatorConfig(parameters_));
+  estimator_.reset(tuning_.stiffness);
+  stiffness_ = tuning_.stiffness;
+  squeeze_reference_q_ = Eigen::VectorXd::Zero(nj);
+  object_frame_.configure(objectFrameConfig(parameters_));
+  frame_sensor_.assign(n, 0);
   settle_force_ = settle_stamp_ =
       Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(n), kSettleSamples);
   settle_next_.assign(n, 0);
@@ -110,9 +129,16 @@ GraspController::GraspController(const GraspParameters& parameters, const std::s
   history_t_ = Eigen::VectorXd::Zero(kHistory);
   status_.sensors.resize(n);
   status_.joints.resize(nj);
+  status_.stiffness = stiffness_;
 }
 
 void GraspController::setTuning(const ForceControlTuning& tuning) {
+  // A k set by hand is the new prior: what was learnt of the old one is dropped.
+  if (tuning.stiffness != tuning_.stiffness) {
+    estimator_.reset(tuning.stiffness);
+    stiffness_ = parameters_.stiffness_estimation ? estimator_.estimate() : tuning.stiffness;
+    status_.stiffness = stiffness_;
+  }
   tuning_ = tuning;
   for (auto& detector : detectors_) detector.setNoiseThreshold(tuning.noise_threshold);
 }
@@ -133,6 +159,10 @@ void GraspController::start(double now, const Eigen::VectorXd& q_measured) {
     clearSettleWindow(s);
   }
   contact_mask_ = force_control_mask_ = 0;
+  filter_started_ = false;
+  std::fill(frame_sensor_.begin(), frame_sensor_.end(), 0);
+  estimator_.reset(tuning_.stiffness);  // a new grasp may hold another object
+  stiffness_ = parameters_.stiffness_estimation ? estimator_.estimate() : tuning_.stiffness;
   std::fill(active_sensor_.begin(), active_sensor_.end(), 0);
   std::fill(clamp_direction_.begin(), clamp_direction_.end(), 0);
   std::fill(active_joint_.begin(), active_joint_.end(), 0);
@@ -158,6 +188,8 @@ void GraspController::start(double now, const Eigen::VectorXd& q_measured) {
   status_.outcome = GraspOutcome::kRunning;
   status_.unsettled_sensor = -1;
   status_.force_control_time = 0.0;
+  status_.stiffness = stiffness_;
+  status_.frame_error = 0.0;
   status_.events = 0;
   started_ = true;
 }
@@ -257,6 +289,8 @@ void GraspController::detectContacts(double now, const std::vector<TactileSample
 void GraspController::breakForceClosure() {
   status_.events |= kEventClosureBroken;
   force_control_mask_ = 0;
+  std::fill(frame_sensor_.begin(), frame_sensor_.end(), 0);
+  status_.frame_error = 0.0;
   for (std::size_t j = 0; j < status_.joints.size(); ++j) {
     if (status_.joints[j].phase == Phase::kForceControl) {
       status_.joints[j].phase = Phase::kContact;
@@ -297,6 +331,83 @@ int GraspController::historyColumn(double stamp) const {
   return column;
 }
 
+// m, the centroid of the phase-III contacts (kinematics of this cycle).
+Eigen::Vector3d GraspController::centroid() const {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int count = 0;
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    if (!frame_sensor_[s]) continue;
+    sum += kinematics_.position(s);
+    ++count;
+  }
+  return count > 0 ? Eigen::Vector3d(sum / count) : sum;
+}
+
+// m, the squeeze at a recorded cycle: the mean over the phase-III sensors of each one's motion
+// into the object since the squeeze reference (kinematics of this cycle).
+double GraspController::squeezeAt(int column) const {
+  double squeeze = 0.0;
+  int active = 0;
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    if (!active_sensor_[s]) continue;
+    const auto rows = kinematics_.jacobian().middleRows<3>(3 * static_cast<Eigen::Index>(s));
+    for (int j : kinematics_.chainJoints(s)) {
+      squeeze +=
+          rows.col(j).dot(normals_.col(s)) * (history_q_(j, column) - squeeze_reference_q_(j));
+    }
+    ++active;
+  }
+  return active > 0 ? squeeze / active : 0.0;
+}
+
+// stiffness_estimation: each phase-III sensor's new sample against the squeeze when it was
+// taken (its stamp in the history, so the sensors' latency does not bias k). One estimate for
+// the grasp: a grasped object moves with the fingers, so only the squeeze, the mean of their
+// motions, indents it.
+void GraspController::estimateStiffness() {
+  if (!parameters_.stiffness_estimation) return;
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    const ContactStatus& in = detectors_[s].status();
+    if (!active_sensor_[s] || !in.new_sample) continue;
+    estimator_.update(squeezeAt(historyColumn(in.stamp)), in.force);
+  }
+  stiffness_ = estimator_.estimate();
+}
+
+// proportional_cutoff: a first-order low-pass at the control rate on the squeeze's force (the
+// mean over the phase-III sensors) that the proportional term sees. Each sensor's difference
+// from that mean passes unfiltered: the prediction takes the latency out of the squeeze but
+// not out of the fingers' difference (an object that cannot slide), and a filter's lag there
+// would take what margin the latency leaves. When force control begins the filter starts at
+// the mean goal, so that the proportional term rises from zero instead of stepping the
+// command (a bumpless transfer: the first latency after entry is blind, and a step sized by a
+// misjudged k runs into the object before any sample can tell).
+void GraspController::filterProportionalForces(double dt) {
+  proportional_forces_ = control_forces_;
+  const double cutoff = parameters_.proportional_cutoff;
+  if (!std::isfinite(cutoff)) return;
+  double mean = 0.0, goal = 0.0;
+  int active = 0;
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    if (!active_sensor_[s]) continue;
+    mean += control_forces_(s);
+    goal += goals_(s);
+    ++active;
+  }
+  if (active == 0) {
+    filter_started_ = false;
+    return;
+  }
+  mean /= active;
+  if (!filter_started_) filtered_squeeze_force_ = goal / active;
+  filter_started_ = true;
+  filtered_squeeze_force_ +=
+      (1.0 - std::exp(-2.0 * M_PI * cutoff * dt)) * (mean - filtered_squeeze_force_);
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    if (active_sensor_[s]) proportional_forces_(s) += filtered_squeeze_force_ - mean;
+  }
+}
+
 // Smith predictor on Hooke's law: each phase-III force as it is now, from the sample taken
 // `latency` ago plus k times the squeeze since then. The squeeze is the mean of the active
 // sensors' motions into the object (kinematics of this cycle): a grasped object that slides
@@ -319,7 +430,7 @@ void GraspController::predictForces() {
   if (active == 0) return;
   squeeze /= active;
   for (std::size_t s = 0; s < detectors_.size(); ++s) {
-    if (active_sensor_[s]) control_forces_(s) = forces_(s) + tuning_.stiffness * squeeze;
+    if (active_sensor_[s]) control_forces_(s) = forces_(s) + stiffness_ * squeeze;
   }
 }
 
@@ -452,8 +563,20 @@ void GraspController::enterForceControl(std::uint64_t mask) {
       clearSettleWindow(s);
     }
   }
+  const bool first = force_control_mask_ == 0;
   force_control_mask_ |= mask;
+  for (std::size_t s = 0; s < detectors_.size(); ++s)
+    frame_sensor_[s] = has(force_control_mask_, s);
+  // The object is held where it is now: a new frame, or the same one around more contacts.
+  if (first) {
+    object_frame_.start(centroid());
+  } else {
+    object_frame_.retarget(centroid());
+  }
   settled_time_ = 0.0;
+  // A new squeeze reference for a new set of sensors; the estimate carries over (same object).
+  squeeze_reference_q_ = q_measured_;
+  estimator_.restart();
   for (std::size_t j = 0; j < status_.joints.size(); ++j) {
     const Phase before = status_.joints[j].phase;
     bool enters = false;
@@ -487,12 +610,20 @@ void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajec
   for (std::size_t s = 0; s < n; ++s) {
     active_sensor_[s] = has(force_control_mask_, s) && !faulty(status_.sensors[s]);
   }
+  estimateStiffness();
   predictForces();
+  filterProportionalForces(dt);
+  status_.stiffness = stiffness_;
+  bool frame_winds_up = false;  // with a held frame the squeeze is shared: one bound stops all
   for (std::size_t s = 0; s < n; ++s) {
     integrate_[s] = active_sensor_[s] && !windsUp(s);  // only phase III integrates
+    frame_winds_up = frame_winds_up || (active_sensor_[s] && frame_sensor_[s] && !integrate_[s]);
     status_.sensors[s].phase = has(force_control_mask_, s) ? Phase::kForceControl
                                : has(contact_mask_, s)     ? Phase::kContact
                                                            : Phase::kTrajectory;
+  }
+  if (parameters_.drift_compensation && frame_winds_up) {
+    for (std::size_t s = 0; s < n; ++s) integrate_[s] = integrate_[s] && !frame_sensor_[s];
   }
   // A joint is frozen when a faulty sensor sits on one of its chains, or once FINISH ended
   // (settled or not).
@@ -508,8 +639,17 @@ void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajec
 
   const Eigen::VectorXd* dq = nullptr;
   if (any_force_control) {
-    dq = &law_.compute(tuning_, control_forces_, goals_, normals_, kinematics_.jacobian(),
-                       active_sensor_, active_joint_, integrate_, dt);
+    ForceControlTuning tuning = tuning_;
+    tuning.stiffness = stiffness_;
+    const Eigen::Vector3d* translation = nullptr;
+    if (parameters_.drift_compensation) {
+      const Eigen::Vector3d here = centroid();
+      status_.frame_error = (here - object_frame_.target()).norm();
+      translation = &object_frame_.update(here, dt);
+    }
+    dq = &law_.compute(tuning, control_forces_, proportional_forces_, goals_, normals_,
+                       kinematics_.jacobian(), active_sensor_, active_joint_, integrate_, dt,
+                       translation != nullptr ? &frame_sensor_ : nullptr, translation);
   }
 
   for (std::size_t j = 0; j < nj; ++j) {

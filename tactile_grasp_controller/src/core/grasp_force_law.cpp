@@ -8,7 +8,7 @@ void GraspForceLaw::configure(std::size_t sensors, std::size_t joints, double da
   damping_ = damping;
   dx_ = Eigen::VectorXd::Zero(rows);
   integral_ = Eigen::VectorXd::Zero(rows);
-  u_ = Eigen::VectorXd::Zero(rows);
+  u_ = u_law_ = Eigen::VectorXd::Zero(rows);
   dq_ = Eigen::VectorXd::Zero(cols);
   jtu_ = Eigen::VectorXd::Zero(cols);
   ja_ = Eigen::MatrixXd::Zero(rows, cols);
@@ -17,21 +17,50 @@ void GraspForceLaw::configure(std::size_t sensors, std::size_t joints, double da
 }
 
 const Eigen::VectorXd& GraspForceLaw::compute(
-    const ForceControlTuning& tuning, const Eigen::VectorXd& forces, const Eigen::VectorXd& goals,
+    const ForceControlTuning& tuning, const Eigen::VectorXd& forces,
+    const Eigen::VectorXd& proportional_forces, const Eigen::VectorXd& goals,
     const Eigen::MatrixXd& normals, const Eigen::MatrixXd& jacobian,
     const std::vector<std::uint8_t>& active_sensor, const std::vector<std::uint8_t>& active_joint,
-    const std::vector<std::uint8_t>& integrate, double dt) {
+    const std::vector<std::uint8_t>& integrate, double dt, const std::vector<std::uint8_t>* frame,
+    const Eigen::Vector3d* translation) {
   const Eigen::Index sensors = forces.size();
+  const bool held = frame != nullptr && translation != nullptr;
   for (Eigen::Index i = 0; i < sensors; ++i) {
     auto dx = dx_.segment<3>(3 * i);
     if (!active_sensor[i]) {
       dx.setZero();
-      u_.segment<3>(3 * i).setZero();
       continue;
     }
     dx = (goals(i) - forces(i)) / tuning.stiffness * normals.col(i);  // eq. (3)
     if (integrate[i]) integral_.segment<3>(3 * i) += dx * dt;
-    u_.segment<3>(3 * i) = tuning.kp * dx + tuning.ki * integral_.segment<3>(3 * i);  // eq. (4)
+  }
+  if (held) {
+    // The integral keeps no translation either: it would wind up against the held frame.
+    // Every frame row moves alike (a faulty one too), so that the mean is zero afterwards.
+    const Eigen::Vector3d mean = frameMean(integral_, *frame);
+    for (Eigen::Index i = 0; i < sensors; ++i) {
+      if ((*frame)[i]) integral_.segment<3>(3 * i) -= mean;
+    }
+  }
+  for (Eigen::Index i = 0; i < sensors; ++i) {
+    if (!active_sensor[i]) {
+      // A held frame's faulty sensor keeps its last terms in the mean (no step for others).
+      if (!held || !(*frame)[i]) u_law_.segment<3>(3 * i).setZero();
+      continue;
+    }
+    const double proportional = (goals(i) - proportional_forces(i)) / tuning.stiffness;
+    u_law_.segment<3>(3 * i) = tuning.kp * proportional * normals.col(i) +
+                               tuning.ki * integral_.segment<3>(3 * i);  // eq. (4)
+  }
+  u_ = u_law_;
+  if (held) {
+    const Eigen::Vector3d shift = *translation - frameMean(u_law_, *frame);
+    for (Eigen::Index i = 0; i < sensors; ++i) {
+      if ((*frame)[i]) u_.segment<3>(3 * i) += shift;
+    }
+  }
+  for (Eigen::Index i = 0; i < sensors; ++i) {
+    if (!active_sensor[i]) u_.segment<3>(3 * i).setZero();  // its joints are not moved
   }
 
   // J restricted to phase-III rows and columns; other joints get dq = 0.
@@ -48,6 +77,18 @@ const Eigen::VectorXd& GraspForceLaw::compute(
   ldlt_.compute(jtj_);
   dq_ = ldlt_.solve(jtu_);  // eq. (5)
   return dq_;
+}
+
+Eigen::Vector3d GraspForceLaw::frameMean(const Eigen::VectorXd& stacked,
+                                         const std::vector<std::uint8_t>& frame) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  int count = 0;
+  for (std::size_t i = 0; i < frame.size(); ++i) {
+    if (!frame[i]) continue;
+    mean += stacked.segment<3>(3 * static_cast<Eigen::Index>(i));
+    ++count;
+  }
+  return count > 0 ? Eigen::Vector3d(mean / count) : mean;
 }
 
 }  // namespace tactile_grasp_controller::core

@@ -185,6 +185,28 @@ std::vector<ParameterError> validate(const GraspParameters& p) {
     check.fail("settle_timeout", "must be longer than settle_time");
   }
   check.range("jacobian_damping", p.jacobian_damping, 0.0, 1.0, false);
+  check.range("stiffness_min", p.stiffness_min, ParameterLimits::kMinStiffness,
+              ParameterLimits::kMaxStiffness, true);
+  check.range("stiffness_max", p.stiffness_max, ParameterLimits::kMinStiffness,
+              ParameterLimits::kMaxStiffness, true);
+  if (!(p.stiffness_min <= p.stiffness_max)) {
+    check.fail("stiffness_max", number(p.stiffness_max) + " must be at least stiffness_min " +
+                                    number(p.stiffness_min));
+  }
+  if (p.stiffness_estimation &&
+      !(p.tuning.stiffness >= p.stiffness_min && p.tuning.stiffness <= p.stiffness_max)) {
+    check.fail("stiffness", number(p.tuning.stiffness) + " must lie within [stiffness_min " +
+                                number(p.stiffness_min) + ", stiffness_max " +
+                                number(p.stiffness_max) + "] (stiffness_estimation)");
+  }
+  check.range("stiffness_memory", p.stiffness_memory, 0.0, 3600.0, false);
+  check.range("stiffness_min_excitation", p.stiffness_min_excitation, 0.0, 1.0, false);
+  check.range("drift_kp", p.drift_kp, 0.0, ParameterLimits::kMaxGain, true);
+  check.range("drift_ki", p.drift_ki, 0.0, ParameterLimits::kMaxGain, true);
+  check.range("drift_max_offset", p.drift_max_offset, 0.0, 1.0, true);
+  if (p.proportional_cutoff != std::numeric_limits<double>::infinity()) {
+    check.range("proportional_cutoff", p.proportional_cutoff, 0.0, 1.0e5, false);
+  }
   check.range("max_delta_q", p.max_delta_q, 0.0, 1.0, false);
   check.range("backoff_speed", p.backoff_speed, 0.0, 1.0, false);
   check.range("rejoin_speed", p.rejoin_speed, 0.0, 10.0, false);
@@ -391,6 +413,32 @@ const std::map<std::string, FieldReader>& fieldReaders() {
                                [](P & p) -> auto& { return p.settle_criterion; })},
       {"settle_time", plain<double>(
                           "settle_time", [](P & p) -> auto& { return p.settle_time; })},
+      {"stiffness_estimation",
+       plain<bool>(
+           "stiffness_estimation", [](P & p) -> auto& { return p.stiffness_estimation; })},
+      {"stiffness_min", plain<double>(
+                            "stiffness_min", [](P & p) -> auto& { return p.stiffness_min; })},
+      {"stiffness_max", plain<double>(
+                            "stiffness_max", [](P & p) -> auto& { return p.stiffness_max; })},
+      {"stiffness_memory",
+       plain<double>(
+           "stiffness_memory", [](P & p) -> auto& { return p.stiffness_memory; })},
+      {"stiffness_min_excitation",
+       plain<double>(
+           "stiffness_min_excitation", [](P & p) -> auto& { return p.stiffness_min_excitation; })},
+      {"drift_compensation",
+       plain<bool>(
+           "drift_compensation", [](P & p) -> auto& { return p.drift_compensation; })},
+      {"drift_kp", plain<double>(
+                       "drift_kp", [](P & p) -> auto& { return p.drift_kp; })},
+      {"drift_ki", plain<double>(
+                       "drift_ki", [](P & p) -> auto& { return p.drift_ki; })},
+      {"drift_max_offset",
+       plain<double>(
+           "drift_max_offset", [](P & p) -> auto& { return p.drift_max_offset; })},
+      {"proportional_cutoff",
+       plain<double>(
+           "proportional_cutoff", [](P & p) -> auto& { return p.proportional_cutoff; })},
       {"jacobian_damping",
        plain<double>(
            "jacobian_damping", [](P & p) -> auto& { return p.jacobian_damping; })},

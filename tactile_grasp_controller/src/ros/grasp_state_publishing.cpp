@@ -31,6 +31,7 @@ void TactileGraspController::publishGraspState(const ros::Time& now) {
   msg.closure_margin = status.closure.margin;
   msg.closure_pending = false;  // kept for the layout: closure is solved in the cycle
   msg.outcome = static_cast<std::uint8_t>(status.outcome);
+  msg.stiffness = status.stiffness;
   msg.events = events_since_publish_;
   events_since_publish_ = 0;
   grasp_state_publisher_->unlockAndPublish();

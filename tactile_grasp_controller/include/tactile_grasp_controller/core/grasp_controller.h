@@ -12,7 +12,10 @@
 //       overshoot for any stiffness ratio (integrating from the measured position instead makes
 //       the proportional term act 1000 times a second and overshoots). With
 //       delay_compensation, u is computed from each force predicted to the present: the
-//       sample plus k times the sensor's motion into the object since it was taken.
+//       sample plus k times the sensor's motion into the object since it was taken. With
+//       stiffness_estimation, k is learnt from the forces against the squeeze at their
+//       stamps (StiffnessEstimator; the configured k is its prior), and with a finite
+//       proportional_cutoff the proportional term sees the force through a low-pass.
 // Priority: a joint on several chains is in the highest phase of any of them.
 //
 // Lost contacts:
@@ -47,8 +50,10 @@
 #include "tactile_grasp_controller/core/contact_detector.h"
 #include "tactile_grasp_controller/core/force_closure.h"
 #include "tactile_grasp_controller/core/grasp_force_law.h"
+#include "tactile_grasp_controller/core/object_frame.h"
 #include "tactile_grasp_controller/core/parameters.h"
 #include "tactile_grasp_controller/core/sensor_kinematics.h"
+#include "tactile_grasp_controller/core/stiffness_estimator.h"
 
 namespace tactile_grasp_controller::core {
 
@@ -99,13 +104,20 @@ struct GraspStatus {
   GraspOutcome outcome = GraspOutcome::kRunning;
   int unsettled_sensor = -1;        // kNotSettled: the sensor with the largest |error|
   double force_control_time = 0.0;  // s since this grasp first entered phase III
-  std::uint32_t events = 0;         // GraspEvent bits of this cycle
+  double stiffness = 0.0;           // N/m, the k of eq. (3) in use (estimated or configured)
+  // drift_compensation: m, how far the phase-III contacts' centroid is from where force
+  // closure found it (0 without a held frame)
+  double frame_error = 0.0;
+  std::uint32_t events = 0;  // GraspEvent bits of this cycle
   bool joint_state_invalid = false;
 };
 
 // The detector configuration of every sensor (the CUSUM designed from the parameters).
 // Non-real-time.
 ContactDetector::Config contactDetectorConfig(const GraspParameters& parameters);
+// The stiffness estimator's bounds and forgetting (per sample at sensor_rate).
+StiffnessEstimator::Config stiffnessEstimatorConfig(const GraspParameters& parameters);
+ObjectFrame::Config objectFrameConfig(const GraspParameters& parameters);
 
 class GraspController {
  public:
@@ -160,6 +172,10 @@ class GraspController {
   bool windowSettled(std::size_t sensor) const;
   void clearSettleWindow(std::size_t sensor) { settle_count_[sensor] = 0; }
   void predictForces();
+  void estimateStiffness();
+  void filterProportionalForces(double dt);
+  double squeezeAt(int column) const;
+  Eigen::Vector3d centroid() const;
   double reapproachLimit(std::size_t joint, double wanted);
 
   GraspParameters parameters_;
@@ -177,7 +193,18 @@ class GraspController {
   std::uint64_t force_control_mask_ = 0;
   std::vector<std::uint8_t> active_sensor_, integrate_;
   Eigen::VectorXd forces_, goals_;
-  Eigen::VectorXd control_forces_;  // what the PI law sees: forces_, or their prediction
+  Eigen::VectorXd control_forces_;       // what the PI law sees: forces_, or their prediction
+  Eigen::VectorXd proportional_forces_;  // what its proportional term sees (low-passed)
+  double filtered_squeeze_force_ = 0.0;  // N, the low-passed mean of the phase-III forces
+  bool filter_started_ = false;
+  // stiffness_estimation: k learnt from force against squeeze; squeeze_reference_q_ is where
+  // the joints were when the phase-III set last changed (the squeeze's zero).
+  StiffnessEstimator estimator_;
+  Eigen::VectorXd squeeze_reference_q_;
+  double stiffness_ = 0.0;  // N/m, in use
+  // drift_compensation: the frame held at the phase-III contacts' centroid, its sensors.
+  ObjectFrame object_frame_;
+  std::vector<std::uint8_t> frame_sensor_;
   // settle_criterion window: each phase-III sensor's latest new samples (a ring per row).
   static constexpr int kSettleSamples = ParameterLimits::kMaxSettleSamples + 1;
   static constexpr int kMinSettleSamples = 3;

@@ -86,6 +86,25 @@ struct GraspParameters {
   SettleCriterion settle_criterion = SettleCriterion::kEachCycle;
   double settle_timeout = 15.0;    // s, FINISH fails if not settled this long after entering III
   double jacobian_damping = 1e-3;  // m, damped least squares lambda in J^T (J J^T + l^2 I)^-1
+  // Learn the k of eq. (3) and of the prediction online from the phase-III forces against the
+  // squeeze at their stamps (stiffness_estimator.h); `stiffness` is the prior and what is used
+  // until the squeeze has varied by stiffness_min_excitation. The paper's: off.
+  bool stiffness_estimation = false;
+  double stiffness_min = 100.0;              // N/m, floor of the estimate
+  double stiffness_max = 1.0e5;              // N/m, ceiling of the estimate
+  double stiffness_memory = 0.3;             // s, forgetting time constant (at sensor_rate)
+  double stiffness_min_excitation = 5.0e-5;  // m, sd of the squeeze in the memory to learn
+  // Hold the object where force closure found it (object_frame.h): the common translation of
+  // the phase-III contacts follows a PI law on their centroid instead of the forces, so that a
+  // push is resisted rather than given way to. The paper's: off (its section III-C).
+  bool drift_compensation = false;
+  double drift_kp = 0.5;           // 1, proportional gain on the centroid's offset
+  double drift_ki = 2.0;           // 1/s, integral gain
+  double drift_max_offset = 0.01;  // m, bound of the integral term per axis
+  // Hz, cut-off of a first-order low-pass on the force that the proportional term of eq. (4)
+  // sees (the integral needs none), so that Kp does not pass the sensor noise into the
+  // command; infinite: unfiltered (the paper's)
+  double proportional_cutoff = std::numeric_limits<double>::infinity();
 
   // Safety envelope.
   double max_delta_q = 5e-5;    // rad or m per cycle, largest command change in II and III

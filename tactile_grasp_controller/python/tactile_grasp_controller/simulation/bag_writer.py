@@ -178,6 +178,7 @@ def write_bag(run: GraspRun, path: Path) -> Path:
                         ),
                         invalid=np.zeros(2, dtype=np.bool_),
                         rejected_samples=np.zeros(2, dtype=np.uint32),
+                        stiffness=float(run.stiffness[i]) if run.stiffness is not None else 0.0,
                     ),
                 )
     os.replace(partial, path)

@@ -6,6 +6,7 @@ this package's core in the paper's configuration ("paper") and in its own ("tact
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
@@ -230,6 +231,89 @@ def latency_setups(trials: int, plant: str, world: World):
                 )
 
 
+# Beyond the paper: the stiffness of the force law (issue 12, item 2). Centred objects, the
+# controller's k misjudged from x0.2 to x5: HOLD at the world's noise (the force's jitter, the
+# permanent deformation) and FINISH at LATENCY_NOISE_FACTOR times it. The tape roll's goal,
+# 1.5 N, lies below its 2 N yield, so that with the right k the loop leaves it undeformed.
+STIFFNESS_RATIOS = (0.2, 0.5, 1.0, 2.0, 5.0)  # the controller's k / the object's
+STIFFNESS_OBJECTS = ((TAPE_ROLL, 1.5), (GLASS_BOTTLE, GOAL_FORCE))
+STIFFNESS_HOLD_DURATION = 7.0  # s
+STIFFNESS_JITTER_WINDOW = 3.0  # s at the end of HOLD
+STIFFNESS_FINISH_DURATION = 5.0  # s
+
+
+def stiffness_setups(trials: int, plant: str, world: World):
+    """The force loop with a misjudged k: the paper's configuration, the authors' logic and
+    the default (which learns k online)."""
+    noisy = dataclasses.replace(world, noise_std=LATENCY_NOISE_FACTOR * world.noise_std)
+    runs = (("hold", world, STIFFNESS_HOLD_DURATION), ("finish", noisy, STIFFNESS_FINISH_DURATION))
+    for obj, goal in STIFFNESS_OBJECTS:
+        for ratio in STIFFNESS_RATIOS:
+            for controller in BEYOND_PAPER_CONTROLLERS:
+                for mode, trial_world, duration in runs:
+                    yield from _condition(
+                        f"{obj.name}/{mode}/k{ratio:g}/{controller}",
+                        trials,
+                        trial_world,
+                        plant,
+                        obj,
+                        controller,
+                        centred=True,
+                        goal_force=goal,
+                        mode=mode,
+                        stiffness=ratio * obj.stiffness,
+                        duration=duration,
+                    )
+
+
+# Beyond the paper: the low-pass on what the proportional term sees (issue 12, item 2), its
+# trade-off: this controller with each cut-off on the centred tape roll, in HOLD with a goal step
+# 1 N -> 2 N and then a push, and in FINISH at LATENCY_NOISE_FACTOR times the world's noise.
+PROPORTIONAL_CUTOFFS = (math.inf, 5.0, 2.0, 1.0)  # Hz; inf: unfiltered
+FILTER_STEP_TIME = 4.0  # s
+FILTER_PUSH = (7.5, 7.9, 1.5)  # (start s, end s, N)
+FILTER_DURATION = 9.5  # s
+
+
+def cutoff_label(cutoff: float) -> str:
+    return "cutoff_none" if math.isinf(cutoff) else f"cutoff{cutoff:g}hz"
+
+
+def proportional_filter_setups(trials: int, plant: str, world: World):
+    """The default controller with each proportional_cutoff."""
+    noisy = dataclasses.replace(world, noise_std=LATENCY_NOISE_FACTOR * world.noise_std)
+    for cutoff in PROPORTIONAL_CUTOFFS:
+        parameters = {"proportional_cutoff": cutoff}
+        label = cutoff_label(cutoff)
+        yield from _condition(
+            f"tape_roll/step/{label}",
+            trials,
+            world,
+            plant,
+            TAPE_ROLL,
+            "tactile",
+            centred=True,
+            mode="hold",
+            goal_force=1.0,
+            goal_schedule=[(FILTER_STEP_TIME, 2.0)],
+            disturbances=[FILTER_PUSH],
+            duration=FILTER_DURATION,
+            parameters=parameters,
+        )
+        yield from _condition(
+            f"tape_roll/finish/{label}",
+            trials,
+            noisy,
+            plant,
+            TAPE_ROLL,
+            "tactile",
+            centred=True,
+            goal_force=GOAL_FORCE,
+            duration=STIFFNESS_FINISH_DURATION,
+            parameters=parameters,
+        )
+
+
 # Beyond the paper, in the lift experiment at GOAL_FORCE only: the box turned by a yaw, the
 # ball off the closing axis (the pose uncertainty of a real grasp).
 LIFT_EXTRA = ((BOX, {"yaw": 0.3}), (BALL, {"offset_across": 0.005}))
@@ -266,6 +350,8 @@ EXPERIMENTS = {
     "lift": lift_setups,
     "first_touch": first_touch_setups,
     "latency": latency_setups,
+    "stiffness": stiffness_setups,
+    "proportional_filter": proportional_filter_setups,
 }
 
 

@@ -34,6 +34,8 @@ PAPER_CONFIGURATION = {
     "delay_compensation": False,
     "max_sensor_latency": 0.1,
     "settle_criterion": _core.SettleCriterion.EACH_CYCLE,
+    "stiffness_estimation": False,
+    "proportional_cutoff": math.inf,
     "ki": 3.2,
 }
 TUNING_FIELDS = ("kp", "ki", "stiffness", "noise_threshold", "mode")
@@ -150,6 +152,7 @@ class GraspRun:
     effort: np.ndarray  # N, servo effort per finger
     external_force: np.ndarray  # N, on the object
     gap: np.ndarray  # m, between the fingertips
+    stiffness: np.ndarray | None = None  # N/m, the controller's k in use (core controllers)
     rest_diameter: float = 0.0  # m, after release
     gap_at_end: float = 0.0  # m, between the fingertips at the end
     lift: np.ndarray | None = None  # m, the gripper's height above its start (MuJoCo)
@@ -345,6 +348,7 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
     closure = np.zeros(n, dtype=bool)
     margin = np.zeros(n)
     outcome = np.zeros(n, dtype=np.uint8)
+    stiffness = np.full(n, np.nan)
     events = np.zeros(n, dtype=np.uint32)
     object_position = np.zeros(n)
     external = np.zeros(n)
@@ -394,6 +398,7 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
             margin[i] = status.closure.margin
             outcome[i] = int(status.outcome)
             events[i] = status.events
+            stiffness[i] = status.stiffness
         elif authors is not None:
             cmd = authors.update(CONTROL_DT, q, [traj, traj], [x.force for x in samples])
             for f in range(2):
@@ -439,6 +444,7 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
         object_position=object_position,
         external_force=external,
         gap=gap,
+        stiffness=stiffness if tactile else None,
         rest_diameter=plant.rest_diameter,
         gap_at_end=plant.gap,
         lift=lift,

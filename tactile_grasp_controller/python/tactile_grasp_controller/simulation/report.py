@@ -24,6 +24,8 @@ from tactile_grasp_controller.simulation.experiments import (
     BEYOND_PAPER_CONTROLLERS,
     CONTROLLERS,
     DISTURBANCE_WINDOW,
+    FILTER_PUSH,
+    FILTER_STEP_TIME,
     FINISH_WITHIN,
     FIRST_TOUCH_WORLDS,
     GOAL_FORCE,
@@ -33,8 +35,13 @@ from tactile_grasp_controller.simulation.experiments import (
     LIFT_GOALS,
     LIFT_START,
     PAPER,
+    PROPORTIONAL_CUTOFFS,
     STEP_TIME,
+    STIFFNESS_JITTER_WINDOW,
+    STIFFNESS_OBJECTS,
+    STIFFNESS_RATIOS,
     ExperimentResult,
+    cutoff_label,
 )
 from tactile_grasp_controller.simulation.grasp import CORE_CONTROLLERS, GraspSetup, make_parameters
 from tactile_grasp_controller.simulation.world import World
@@ -288,6 +295,120 @@ def latency_table(result: ExperimentResult) -> str:
                 rows.append(
                     f"| {obj} | {latency * 1e3:.0f} | {' | '.join(done)} | {' | '.join(jitter)} |"
                 )
+    return "\n".join(rows)
+
+
+def _deformation(run) -> float:
+    """m, the object's permanent deformation (the 1-D plant's; MuJoCo's bodies are rigid)."""
+    return float(run.setup.object.diameter - run.rest_diameter)
+
+
+def grasp_jitter(run, window: float = STIFFNESS_JITTER_WINDOW) -> float:
+    """N, the standard deviation of the grasp force (the true forces' mean over the fingers:
+    the squeeze, which k governs) over the last `window` s. The fingers' difference is the net
+    force on the object: with a free object it follows the object's sliding and rocking."""
+    tail = run.force[run.time >= run.time[-1] - window]
+    return float(np.std(tail.mean(axis=1)))
+
+
+def stiffness_table(result: ExperimentResult) -> str:
+    """Per object and k ratio: the grasp force's jitter over the last STIFFNESS_JITTER_WINDOW s
+    of HOLD (and each finger's, the default's), the peak force and permanent deformation there,
+    FINISH within FINISH_WITHIN s of force closure at the noisier world; and the default's worst
+    grasp-force jitter against its own with the right k, seed by seed (the issue's 1.5x bound).
+    The authors' logic holds its command once both readings reach the goal (their code), in
+    HOLD too."""
+    head = " | ".join(LABELS[c] for c in BEYOND_PAPER_CONTROLLERS)
+    rows = [
+        f"| object | k x | grasp force sd in HOLD [mN]: {head} | each finger's sd, default "
+        f"[mN] | peak [N] / deformation [mm]: {head} | FINISH within {FINISH_WITHIN:.0f} s: "
+        f"{head} | default's grasp force sd / its sd at k x1 (worst seed) |",
+        "|" + " --- |" * (4 + 3 * len(BEYOND_PAPER_CONTROLLERS)),
+    ]
+    for obj, _ in STIFFNESS_OBJECTS:
+        right = {
+            t.run.setup.seed: grasp_jitter(t.run)
+            for t in result.select(o=obj.name, m="hold", k="k1", c="tactile")
+        }
+        for ratio in STIFFNESS_RATIOS:
+            key = f"k{ratio:g}"
+            sd, peak, done, fingers = [], [], [], "-"
+            for controller in BEYOND_PAPER_CONTROLLERS:
+                hold = result.select(o=obj.name, m="hold", k=key, c=controller)
+                finish = result.select(o=obj.name, m="finish", k=key, c=controller)
+                if hold:
+                    sd.append(_pm([grasp_jitter(t.run) for t in hold], 1e3))
+                    if controller == "tactile":
+                        fingers = _pm([_jitter(t.run, STIFFNESS_JITTER_WINDOW) for t in hold], 1e3)
+                    worst = max(float(t.run.force.max()) for t in hold)
+                    deformed = max(_deformation(t.run) for t in hold) * 1e3
+                    peak.append(f"{worst:.2f} / {deformed:.2f}")
+                if finish:
+                    ok = sum(_finish_time(t.run) <= FINISH_WITHIN for t in finish)
+                    done.append(f"{ok} of {len(finish)}")
+            ratios = [
+                grasp_jitter(t.run) / right[t.run.setup.seed]
+                for t in result.select(o=obj.name, m="hold", k=key, c="tactile")
+                if right.get(t.run.setup.seed)
+            ]
+            worst = f"{max(ratios):.2f}" if ratios else "-"
+            if sd:
+                rows.append(
+                    f"| {obj.name} | {ratio:g} | {' | '.join(sd)} | {fingers} | "
+                    f"{' | '.join(peak)} | "
+                    f"{' | '.join(done)} | {worst} |"
+                )
+    return "\n".join(rows)
+
+
+def _step_response(run, goal: float = 2.0) -> tuple[float, float]:
+    """(% overshoot, s to settle within 5 %) of the true mean force after FILTER_STEP_TIME,
+    before the push."""
+    force = run.force.mean(axis=1)
+    window = (run.time >= FILTER_STEP_TIME) & (run.time < FILTER_PUSH[0])
+    f, t = force[window], run.time[window]
+    overshoot = max(0.0, (f.max() - goal) / (goal - 1.0) * 100.0)
+    outside = np.flatnonzero(np.abs(f - goal) > 0.05 * goal)
+    settle = float(t[outside[-1]] - FILTER_STEP_TIME) if outside.size else 0.0
+    return overshoot, settle
+
+
+def proportional_filter_table(result: ExperimentResult) -> str:
+    """Per cut-off: the noise's jitter in the 1.5 s before the goal step (true forces: of the
+    squeeze, the fingers' mean, which the filter acts on, and of each finger), the step's
+    overshoot and settling, the largest force error of the push and after, FINISH within
+    FINISH_WITHIN s and its time."""
+    rows = [
+        "| proportional_cutoff [Hz] | squeeze sd before the step [mN] | each finger's sd [mN] | "
+        "step overshoot [%] | step settling (5 %) [s] | push: largest error [N] | "
+        f"FINISH within {FINISH_WITHIN:.0f} s | FINISH time [s] |",
+        "|" + " --- |" * 8,
+    ]
+    for cutoff in PROPORTIONAL_CUTOFFS:
+        label = cutoff_label(cutoff)
+        step = result.select(m="step", c=label)
+        finish = result.select(m="finish", c=label)
+        if not step or not finish:
+            continue
+        squeeze, jitter, overshoot, settle, push = [], [], [], [], []
+        for t in step:
+            before = (t.run.time >= FILTER_STEP_TIME - 1.5) & (t.run.time < FILTER_STEP_TIME)
+            squeeze.append(float(np.std(t.run.force[before].mean(axis=1))))
+            jitter.append(float(np.mean(np.std(t.run.force[before], axis=0))))
+            o, s_ = _step_response(t.run)
+            overshoot.append(o)
+            settle.append(s_)
+            after = t.run.time >= FILTER_PUSH[0]
+            push.append(float(np.abs(t.run.force[after] - 2.0).max()))
+        times = [_finish_time(t.run) for t in finish]
+        ok = sum(x <= FINISH_WITHIN for x in times)
+        finite = [x for x in times if math.isfinite(x)]
+        rows.append(
+            f"| {'none' if math.isinf(cutoff) else f'{cutoff:g}'} | {_pm(squeeze, 1e3)} | "
+            f"{_pm(jitter, 1e3)} | "
+            f"{_pm(overshoot)} | {_pm(settle, 1, 2)} | {_pm(push, 1, 2)} | {ok} of {len(times)} | "
+            f"{_pm(finite, 1, 2) if finite else '-'} |"
+        )
     return "\n".join(rows)
 
 
@@ -569,6 +690,26 @@ def write_report(
             + " ms. This controller's force law predicts each force to the present "
             "(`delay_compensation`) and accepts samples up to `max_sensor_latency` old.",
             latency_table,
+        ),
+        "stiffness": (
+            "a misjudged stiffness",
+            "Centred objects, the controller's k set to "
+            + ", ".join(f"{x:g}" for x in STIFFNESS_RATIOS)
+            + " times the object's: HOLD at the world's noise (the tape roll at 1.5 N, below "
+            "its 2 N yield; the bottle at 2 N), the true forces' sd over its last "
+            f"{STIFFNESS_JITTER_WINDOW:.0f} s; FINISH at {LATENCY_NOISE_FACTOR}x the noise. "
+            "This controller learns k online (`stiffness_estimation`) and low-passes what its "
+            "proportional term sees (`proportional_cutoff`). Deformation: the 1-D plant's "
+            "(MuJoCo's bodies are rigid, 0).",
+            stiffness_table,
+        ),
+        "proportional_filter": (
+            "the proportional low-pass, its trade-off",
+            "This controller on the centred tape roll with each `proportional_cutoff`: HOLD "
+            f"at 1 N, a goal step to 2 N at {FILTER_STEP_TIME:.0f} s, a {FILTER_PUSH[2]:g} N "
+            f"push at {FILTER_PUSH[0]:g} s; FINISH at 2 N with {LATENCY_NOISE_FACTOR}x the "
+            "noise. True forces.",
+            proportional_filter_table,
         ),
     }
     for name, (shows, intro, table) in beyond.items():
