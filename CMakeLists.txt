@@ -217,7 +217,7 @@ if(CATKIN_ENABLE_TESTING)
   set(TGC_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
   foreach(name contact_detector parameters sensor_kinematics force_closure max_min_program
                grasp_force_law grasp_controller allocation gripper_plant load_cell_faults latest_value
-               cusum stiffness_estimator)
+               cusum stiffness_estimator object_frame)
     catkin_add_gtest(test_${name} test/core/test_${name}.cpp test/core/test_support.cpp
                      test/core/spring_plant.cpp)
     target_link_libraries(test_${name} tactile_grasp_core gtest_main)

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -704,6 +705,108 @@ TEST(GraspController, ATuningsStiffnessResetsTheEstimate) {
   tuning.kp = 1.0;  // the same k: the estimate stays
   controller.setTuning(tuning);
   EXPECT_EQ(controller.status().stiffness, 3000.0);
+}
+
+namespace {
+
+struct DriftRun {
+  double moved = -1.0;        // m, object at the end against where it was at force closure
+  double peak_after = 0.0;    // N, the largest true force after `fault_at` (0: no fault)
+  double before_fault = 0.0;  // N, the largest true force in the 0.2 s before it
+  double end_force = 0.0;     // N, the fingers' mean at the end
+};
+
+// HOLD on the core's 1-D plant with the fitted sensor and servo: the tape roll `offset` m
+// towards the left finger (0: centred), pushes (t0, t1, N) on it, and optionally the left
+// load cell stale from `fault_at`.
+DriftRun holdUnderPushes(core::GraspParameters p, double offset, double goal,
+                         const std::vector<std::array<double, 3>>& pushes, double duration,
+                         std::uint32_t seed, double fault_at = -1.0) {
+  p.tuning.mode = core::ForceControlMode::kHold;
+  for (auto& sensor : p.sensors) sensor.goal_force = goal;
+  core::PlantConfig config;
+  config.object.offset = offset;
+  config.object.static_friction = 0.25;  // the fitted world's table
+  config.object.kinetic_friction = 0.2;
+  config.servo.continuous_effort = 12.5;
+  config.load_cell.latency = 0.08;
+  config.seed = seed;
+  core::GripperPlant plant(config, 0.044, 0.044);
+  core::GraspController controller(p, tgc_test::gripperUrdf());
+  Eigen::VectorXd q(2), traj(2);
+  q << plant.position(0), plant.position(1);
+  controller.start(0.0, q);
+  DriftRun run;
+  double at_closure = 0.0;
+  bool closed = false;
+  const int steps = static_cast<int>(duration / 0.001);
+  for (int i = 0; i < steps; ++i) {
+    const double t = i * 0.001;
+    double push = 0.0;
+    for (const auto& [t0, t1, force] : pushes) push += (t >= t0 && t < t1) ? force : 0.0;
+    plant.setExternalForce(push);
+    if (fault_at >= 0.0 && t >= fault_at) plant.setSensorFault(0, core::LoadCellFault::kStale);
+    q << plant.position(0), plant.position(1);
+    traj.setConstant(0.022 * (1.0 + std::cos(M_PI * std::min(t / 2.0, 1.0))));
+    const std::vector<core::TactileSample> samples{plant.sample(0), plant.sample(1)};
+    const Eigen::VectorXd& cmd = controller.update(t, 0.001, q, traj, samples);
+    plant.step(0.001, cmd(0), cmd(1));
+    if (!closed && (controller.status().events & core::kEventForceClosure)) {
+      closed = true;
+      at_closure = plant.objectPosition();
+    }
+    const double f = std::max(plant.contactForce(0), plant.contactForce(1));
+    if (fault_at >= 0.0 && t >= fault_at) run.peak_after = std::max(run.peak_after, f);
+    if (fault_at >= 0.0 && t < fault_at && t >= fault_at - 0.2) {
+      run.before_fault = std::max(run.before_fault, f);
+    }
+  }
+  if (closed) run.moved = std::abs(plant.objectPosition() - at_closure);
+  run.end_force = 0.5 * (plant.contactForce(0) + plant.contactForce(1));
+  return run;
+}
+
+}  // namespace
+
+// drift_compensation hold (the default): experiment 3's kind of pushes (1.5-1.8 N for 0.5 s,
+// one way) leave the tape roll within 0.5 mm of where force closure found it, with the goal
+// force held (the simulation's drift experiment compares it with the paper's on both plants).
+TEST(GraspController, HeldFrameKeepsAPushedObjectWhereItWasGrasped) {
+  const std::vector<std::array<double, 3>> pushes{
+      {5.0, 6.0, -2.0}, {7.0, 8.0, -2.0}, {9.0, 10.0, -2.0}};
+  for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+    const auto held =
+        holdUnderPushes(tgc_test::gripperParameters(), 0.0, 2.0, {pushes}, 12.0, seed);
+    EXPECT_GE(held.moved, 0.0);
+    EXPECT_LE(held.moved, 0.5e-3) << seed;
+    EXPECT_NEAR(held.end_force, 2.0, 0.1) << seed;
+  }
+}
+
+// A 4 N goal with the roll off-centre (the far finger reaches its joint limit before the
+// squeeze is done): the held frame stops the squeeze there instead of letting the near finger
+// push the roll; it stays within 1 mm, where without the frame it is pushed further.
+TEST(GraspController, HeldFrameNeverPushesAnOffCentreObjectToReachItsGoal) {
+  for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+    const auto held = holdUnderPushes(tgc_test::gripperParameters(), 0.011, 4.0, {}, 8.0, seed);
+    EXPECT_GE(held.moved, 0.0);
+    EXPECT_LE(held.moved, 1e-3) << seed;
+    EXPECT_LT(held.end_force, 4.0) << seed;  // short of the goal, as far as the limit allows
+    auto free = tgc_test::gripperParameters();
+    free.drift_compensation = core::DriftCompensation::kNone;
+    EXPECT_GT(holdUnderPushes(free, 0.011, 4.0, {}, 8.0, seed).moved, 1e-3) << seed;
+  }
+}
+
+// A load cell going stale while the frame is held: its chain freezes, the other finger's
+// command takes no step (the frozen sensor keeps its terms in the frame's mean), and no force
+// rises above what it was before the fault (plus the noise's share of the loop).
+TEST(GraspController, HeldFrameSensorFaultNeverSqueezesHarder) {
+  for (std::uint32_t seed = 1; seed <= 5; ++seed) {
+    const auto run = holdUnderPushes(tgc_test::gripperParameters(), 0.0, 2.0, {}, 8.0, seed, 5.0);
+    EXPECT_GT(run.before_fault, 1.5);
+    EXPECT_LE(run.peak_after, run.before_fault + 0.1) << seed;
+  }
 }
 
 // settle_criterion window with a sensor faster than sensor_rate (178 Hz against 100): the ring

@@ -75,6 +75,10 @@ PYBIND11_MODULE(_core, m) {
   py::enum_<ContactDetection>(m, "ContactDetection")
       .value("THRESHOLD", ContactDetection::kThreshold)
       .value("CUSUM", ContactDetection::kCusum);
+  py::enum_<DriftCompensation>(m, "DriftCompensation")
+      .value("NONE", DriftCompensation::kNone)
+      .value("HOLD", DriftCompensation::kHold)
+      .value("ALWAYS", DriftCompensation::kAlways);
   py::enum_<SettleCriterion>(m, "SettleCriterion")
       .value("EACH_CYCLE", SettleCriterion::kEachCycle)
       .value("WINDOW", SettleCriterion::kWindow);

@@ -161,6 +161,7 @@ void GraspController::start(double now, const Eigen::VectorXd& q_measured) {
   contact_mask_ = force_control_mask_ = 0;
   filter_started_ = false;
   std::fill(frame_sensor_.begin(), frame_sensor_.end(), 0);
+  frame_held_ = false;
   estimator_.reset(tuning_.stiffness);  // a new grasp may hold another object
   stiffness_ = parameters_.stiffness_estimation ? estimator_.estimate() : tuning_.stiffness;
   std::fill(active_sensor_.begin(), active_sensor_.end(), 0);
@@ -290,6 +291,7 @@ void GraspController::breakForceClosure() {
   status_.events |= kEventClosureBroken;
   force_control_mask_ = 0;
   std::fill(frame_sensor_.begin(), frame_sensor_.end(), 0);
+  frame_held_ = false;
   status_.frame_error = 0.0;
   for (std::size_t j = 0; j < status_.joints.size(); ++j) {
     if (status_.joints[j].phase == Phase::kForceControl) {
@@ -331,13 +333,36 @@ int GraspController::historyColumn(double stamp) const {
   return column;
 }
 
-// m, the centroid of the phase-III contacts (kinematics of this cycle).
+// drift_compensation: whether the frame is held in this mode.
+bool GraspController::holdsFrame() const {
+  return parameters_.drift_compensation == DriftCompensation::kAlways ||
+         (parameters_.drift_compensation == DriftCompensation::kHold &&
+          tuning_.mode == ForceControlMode::kHold);
+}
+
+// m, the contacts' common motion the law commanded last cycle (the mean of the frame rows).
+Eigen::Vector3d GraspController::commandedTranslation() const {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int count = 0;
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    if (!frame_sensor_[s]) continue;
+    sum += law_.control().segment<3>(3 * static_cast<Eigen::Index>(s));
+    ++count;
+  }
+  return count > 0 ? Eigen::Vector3d(sum / count) : sum;
+}
+
+// m, where the held object is: the centroid of the phase-III contacts (kinematics of this
+// cycle) less the shift their unequal forces give it between compliant contacts,
+// sum_i n_i f_i / (N k), so that the frame holds the object, not the fingers: an object that
+// creeps towards one finger inside the grasp, or one the table holds with unequal forces, is
+// seen where it is.
 Eigen::Vector3d GraspController::centroid() const {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   int count = 0;
   for (std::size_t s = 0; s < detectors_.size(); ++s) {
     if (!frame_sensor_[s]) continue;
-    sum += kinematics_.position(s);
+    sum += kinematics_.position(s) - normals_.col(s) * (control_forces_(s) / stiffness_);
     ++count;
   }
   return count > 0 ? Eigen::Vector3d(sum / count) : sum;
@@ -567,10 +592,11 @@ void GraspController::enterForceControl(std::uint64_t mask) {
   force_control_mask_ |= mask;
   for (std::size_t s = 0; s < detectors_.size(); ++s)
     frame_sensor_[s] = has(force_control_mask_, s);
-  // The object is held where it is now: a new frame, or the same one around more contacts.
+  // A new grasp's frame starts with the law (computeCommands); one that gains contacts holds
+  // the object where it is now.
   if (first) {
-    object_frame_.start(centroid());
-  } else {
+    frame_held_ = false;
+  } else if (frame_held_) {
     object_frame_.retarget(centroid());
   }
   settled_time_ = 0.0;
@@ -622,7 +648,7 @@ void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajec
                                : has(contact_mask_, s)     ? Phase::kContact
                                                            : Phase::kTrajectory;
   }
-  if (parameters_.drift_compensation && frame_winds_up) {
+  if (holdsFrame() && frame_winds_up) {
     for (std::size_t s = 0; s < n; ++s) integrate_[s] = integrate_[s] && !frame_sensor_[s];
   }
   // A joint is frozen when a faulty sensor sits on one of its chains, or once FINISH ended
@@ -642,10 +668,20 @@ void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajec
     ForceControlTuning tuning = tuning_;
     tuning.stiffness = stiffness_;
     const Eigen::Vector3d* translation = nullptr;
-    if (parameters_.drift_compensation) {
+    if (holdsFrame()) {
       const Eigen::Vector3d here = centroid();
+      if (!frame_held_) {  // force closure, or HOLD chosen at run time: no step
+        object_frame_.start(here, commandedTranslation());
+        frame_held_ = true;
+      }
       status_.frame_error = (here - object_frame_.target()).norm();
       translation = &object_frame_.update(here, dt);
+    } else {
+      // Let go (FINISH chosen at run time): the law's integrals take the translation over.
+      if (frame_held_)
+        law_.absorbTranslation(frame_sensor_, object_frame_.translation(), tuning.ki);
+      frame_held_ = false;
+      status_.frame_error = 0.0;
     }
     dq = &law_.compute(tuning, control_forces_, proportional_forces_, goals_, normals_,
                        kinematics_.jacobian(), active_sensor_, active_joint_, integrate_, dt,

@@ -79,6 +79,14 @@ const Eigen::VectorXd& GraspForceLaw::compute(
   return dq_;
 }
 
+void GraspForceLaw::absorbTranslation(const std::vector<std::uint8_t>& frame,
+                                      const Eigen::Vector3d& translation, double ki) {
+  if (!(ki > 0.0) || !translation.allFinite()) return;
+  for (std::size_t i = 0; i < frame.size(); ++i) {
+    if (frame[i]) integral_.segment<3>(3 * static_cast<Eigen::Index>(i)) += translation / ki;
+  }
+}
+
 Eigen::Vector3d GraspForceLaw::frameMean(const Eigen::VectorXd& stacked,
                                          const std::vector<std::uint8_t>& frame) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();

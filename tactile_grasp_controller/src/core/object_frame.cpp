@@ -4,15 +4,17 @@
 
 namespace tactile_grasp_controller::core {
 
-void ObjectFrame::start(const Eigen::Vector3d& centroid) {
+void ObjectFrame::start(const Eigen::Vector3d& centroid, const Eigen::Vector3d& translation) {
   target_ = centroid;
-  integral_.setZero();
-  translation_.setZero();
+  translation_ = translation.allFinite() ? translation : Eigen::Vector3d::Zero();
+  retarget(centroid);
 }
 
 void ObjectFrame::retarget(const Eigen::Vector3d& centroid) {
   target_ = centroid;
-  integral_ = config_.ki > 0.0 ? Eigen::Vector3d(translation_ / config_.ki) : Eigen::Vector3d::Zero();
+  // At zero error the translation is the integral term's alone.
+  integral_ =
+      config_.ki > 0.0 ? Eigen::Vector3d(translation_ / config_.ki) : Eigen::Vector3d::Zero();
 }
 
 const Eigen::Vector3d& ObjectFrame::update(const Eigen::Vector3d& centroid, double dt) {

@@ -201,6 +201,11 @@ std::vector<ParameterError> validate(const GraspParameters& p) {
   }
   check.range("stiffness_memory", p.stiffness_memory, 0.0, 3600.0, false);
   check.range("stiffness_min_excitation", p.stiffness_min_excitation, 0.0, 1.0, false);
+  if (p.drift_compensation != DriftCompensation::kNone &&
+      p.drift_compensation != DriftCompensation::kHold &&
+      p.drift_compensation != DriftCompensation::kAlways) {
+    check.fail("drift_compensation", "must be none, hold or always");
+  }
   check.range("drift_kp", p.drift_kp, 0.0, ParameterLimits::kMaxGain, true);
   check.range("drift_ki", p.drift_ki, 0.0, ParameterLimits::kMaxGain, true);
   check.range("drift_max_offset", p.drift_max_offset, 0.0, 1.0, true);
@@ -426,9 +431,9 @@ const std::map<std::string, FieldReader>& fieldReaders() {
       {"stiffness_min_excitation",
        plain<double>(
            "stiffness_min_excitation", [](P & p) -> auto& { return p.stiffness_min_excitation; })},
-      {"drift_compensation",
-       plain<bool>(
-           "drift_compensation", [](P & p) -> auto& { return p.drift_compensation; })},
+      {"drift_compensation", named<DriftCompensation>(
+                                 "drift_compensation", parseDriftCompensation,
+                                 [](P & p) -> auto& { return p.drift_compensation; })},
       {"drift_kp", plain<double>(
                        "drift_kp", [](P & p) -> auto& { return p.drift_kp; })},
       {"drift_ki", plain<double>(

@@ -40,6 +40,18 @@ const char* toString(ContactDetection detection) {
   return detection == ContactDetection::kCusum ? "cusum" : "threshold";
 }
 
+const char* toString(DriftCompensation drift) {
+  switch (drift) {
+    case DriftCompensation::kHold:
+      return "hold";
+    case DriftCompensation::kAlways:
+      return "always";
+    case DriftCompensation::kNone:
+      break;
+  }
+  return "none";
+}
+
 const char* toString(SettleCriterion criterion) {
   return criterion == SettleCriterion::kWindow ? "window" : "each_cycle";
 }
@@ -75,6 +87,14 @@ SettleCriterion parseSettleCriterion(const std::string& text) {
   if (text == "each_cycle") return SettleCriterion::kEachCycle;
   if (text == "window") return SettleCriterion::kWindow;
   throw std::invalid_argument("settle_criterion '" + text + "' is not one of: each_cycle, window");
+}
+
+DriftCompensation parseDriftCompensation(const std::string& text) {
+  if (text == "none") return DriftCompensation::kNone;
+  if (text == "hold") return DriftCompensation::kHold;
+  if (text == "always") return DriftCompensation::kAlways;
+  throw std::invalid_argument("drift_compensation '" + text +
+                              "' is not one of: none, hold, always");
 }
 
 }  // namespace tactile_grasp_controller::core

@@ -205,6 +205,9 @@ class GraspController {
   // drift_compensation: the frame held at the phase-III contacts' centroid, its sensors.
   ObjectFrame object_frame_;
   std::vector<std::uint8_t> frame_sensor_;
+  bool frame_held_ = false;  // the frame holds the object this cycle
+  bool holdsFrame() const;
+  Eigen::Vector3d commandedTranslation() const;
   // settle_criterion window: each phase-III sensor's latest new samples (a ring per row).
   static constexpr int kSettleSamples = ParameterLimits::kMaxSettleSamples + 1;
   static constexpr int kMinSettleSamples = 3;

@@ -43,6 +43,11 @@ class GraspForceLaw {
                                  const std::vector<std::uint8_t>* frame = nullptr,
                                  const Eigen::Vector3d* translation = nullptr);
 
+  // Real-time: a held frame's translation handed back to the integrals of its rows (the frame
+  // is let go while force control goes on), so that the command does not step.
+  void absorbTranslation(const std::vector<std::uint8_t>& frame, const Eigen::Vector3d& translation,
+                         double ki);
+
   // Last cycle's terms, stacked 3 per sensor (m).
   const Eigen::VectorXd& positionError() const { return dx_; }
   const Eigen::VectorXd& integral() const { return integral_; }

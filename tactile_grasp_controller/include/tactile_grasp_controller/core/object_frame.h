@@ -23,8 +23,10 @@ class ObjectFrame {
   };
 
   void configure(const Config& config) { config_ = config; }
-  // The frame to hold: the centroid at force closure.
-  void start(const Eigen::Vector3d& centroid);
+  // The frame to hold: the object's position now; `translation` is the contacts' common
+  // motion the law commands now, which the frame takes over (no step).
+  void start(const Eigen::Vector3d& centroid,
+             const Eigen::Vector3d& translation = Eigen::Vector3d::Zero());
   // Hold `centroid` from now on, keeping the translation (no step): the frame gained contacts.
   void retarget(const Eigen::Vector3d& centroid);
   // One cycle: the translation of every contact that brings the centroid back (m).

@@ -95,9 +95,10 @@ struct GraspParameters {
   double stiffness_memory = 0.3;             // s, forgetting time constant (at sensor_rate)
   double stiffness_min_excitation = 5.0e-5;  // m, sd of the squeeze in the memory to learn
   // Hold the object where force closure found it (object_frame.h): the common translation of
-  // the phase-III contacts follows a PI law on their centroid instead of the forces, so that a
-  // push is resisted rather than given way to. The paper's: off (its section III-C).
-  bool drift_compensation = false;
+  // the phase-III contacts follows a PI law on the object's position instead of the forces, so
+  // that a push is resisted rather than given way to; none, hold (in HOLD mode) or always.
+  // The paper's: none (its section III-C leaves drift to future work).
+  DriftCompensation drift_compensation = DriftCompensation::kNone;
   double drift_kp = 0.5;           // 1, proportional gain on the centroid's offset
   double drift_ki = 2.0;           // 1/s, integral gain
   double drift_max_offset = 0.01;  // m, bound of the integral term per axis

@@ -41,6 +41,15 @@ enum class SettleCriterion : std::uint8_t {
                    // the goal and standard deviation at most goal_tolerance
 };
 
+// When phase III holds the object where force closure found it (drift compensation,
+// object_frame.h). Holding the object leaves the forces as unequal as the table holds them,
+// which FINISH's per-sensor goals may not accept, so by default it acts in HOLD only.
+enum class DriftCompensation : std::uint8_t {
+  kNone = 0,    // the paper's: each contact's force alone, the object goes where pushed
+  kHold = 1,    // in HOLD mode
+  kAlways = 2,  // in HOLD and FINISH
+};
+
 // Contact model used in the grasp matrix.
 enum class ContactModel : std::uint8_t {
   kSoftFinger = 0,         // the paper's B: three forces and the torsion about the normal
@@ -53,6 +62,7 @@ const char* toString(ClosurePredicate predicate);
 const char* toString(ContactModel model);
 const char* toString(ContactDetection detection);
 const char* toString(SettleCriterion criterion);
+const char* toString(DriftCompensation drift);
 
 // Parsing from the names used in YAML and services; throw std::invalid_argument naming the
 // accepted values.
@@ -61,5 +71,6 @@ ClosurePredicate parseClosurePredicate(const std::string& text);
 ContactModel parseContactModel(const std::string& text);
 ContactDetection parseContactDetection(const std::string& text);
 SettleCriterion parseSettleCriterion(const std::string& text);
+DriftCompensation parseDriftCompensation(const std::string& text);
 
 }  // namespace tactile_grasp_controller::core

@@ -17,10 +17,10 @@ namespace tactile_grasp_controller::core {
 class StiffnessEstimator {
  public:
   struct Config {
-    double floor = 1.0;                // N/m
-    double ceiling = 1.0e7;            // N/m
-    double forgetting = 0.99;          // 1 per sample: the weight of the past, in (0, 1]
-    double min_excitation = 1.0e-4;    // m, weighted sd of the squeeze needed to learn
+    double floor = 1.0;              // N/m
+    double ceiling = 1.0e7;          // N/m
+    double forgetting = 0.99;        // 1 per sample: the weight of the past, in (0, 1]
+    double min_excitation = 1.0e-4;  // m, weighted sd of the squeeze needed to learn
   };
 
   void configure(const Config& config) { config_ = config; }

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from tactile_grasp_controller import _core
 from tactile_grasp_controller.simulation.bag_writer import write_bag
 from tactile_grasp_controller.simulation.grasp import (
     CONTROLLERS,
@@ -314,6 +315,56 @@ def proportional_filter_setups(trials: int, plant: str, world: World):
         )
 
 
+# Beyond the paper: drift (issue 12, item 4). Experiment 3's pushes in HOLD, and a 4 N goal
+# with the object placed as in experiment 2, off-centre, where the far finger reaches its
+# joint limit before the squeeze is done: in HOLD, and in FINISH also with drift_compensation
+# always (the default holds the object in HOLD only).
+DRIFT_GOAL = 4.0  # N
+DRIFT_DURATION = 10.0  # s
+
+
+def drift_setups(trials: int, plant: str, world: World):
+    """How far the grasp lets the object go: the paper's configuration, the authors' logic
+    and the default (which holds the object where force closure found it)."""
+    for controller in BEYOND_PAPER_CONTROLLERS:
+        for seed in range(1, trials + 1):
+            yield (
+                f"tape_roll/pushes/{controller}/seed{seed}",
+                trial_setup(
+                    world,
+                    plant,
+                    TAPE_ROLL,
+                    controller,
+                    seed,
+                    centred=True,
+                    mode="hold",
+                    goal_force=1.0,
+                    goal_schedule=[(STEP_TIME, 2.0)],
+                    duration=EXPERIMENT3_DURATION,
+                    disturbances=disturbances(seed),
+                ),
+            )
+    for obj in (TAPE_ROLL, GLASS_BOTTLE):
+        for mode in ("hold", "finish"):
+            variants = [(c, c, {}) for c in BEYOND_PAPER_CONTROLLERS]
+            if mode == "finish":
+                always = {"drift_compensation": _core.DriftCompensation.ALWAYS}
+                variants.append(("always", "tactile", always))
+            for label, controller, parameters in variants:
+                yield from _condition(
+                    f"{obj.name}/offcentre_{mode}/{label}",
+                    trials,
+                    world,
+                    plant,
+                    obj,
+                    controller,
+                    mode=mode,
+                    goal_force=DRIFT_GOAL,
+                    duration=DRIFT_DURATION,
+                    parameters=parameters,
+                )
+
+
 # Beyond the paper, in the lift experiment at GOAL_FORCE only: the box turned by a yaw, the
 # ball off the closing axis (the pose uncertainty of a real grasp).
 LIFT_EXTRA = ((BOX, {"yaw": 0.3}), (BALL, {"offset_across": 0.005}))
@@ -352,6 +403,7 @@ EXPERIMENTS = {
     "latency": latency_setups,
     "stiffness": stiffness_setups,
     "proportional_filter": proportional_filter_setups,
+    "drift": drift_setups,
 }
 
 

@@ -36,6 +36,7 @@ PAPER_CONFIGURATION = {
     "settle_criterion": _core.SettleCriterion.EACH_CYCLE,
     "stiffness_estimation": False,
     "proportional_cutoff": math.inf,
+    "drift_compensation": _core.DriftCompensation.NONE,
     "ki": 3.2,
 }
 TUNING_FIELDS = ("kp", "ki", "stiffness", "noise_threshold", "mode")

@@ -24,6 +24,7 @@ from tactile_grasp_controller.simulation.experiments import (
     BEYOND_PAPER_CONTROLLERS,
     CONTROLLERS,
     DISTURBANCE_WINDOW,
+    DRIFT_GOAL,
     FILTER_PUSH,
     FILTER_STEP_TIME,
     FINISH_WITHIN,
@@ -412,6 +413,55 @@ def proportional_filter_table(result: ExperimentResult) -> str:
     return "\n".join(rows)
 
 
+def _moved_after_closure(run) -> float:
+    """m, how far the object's centre is at the end from where it was at force closure (inf:
+    no closure)."""
+    closed = np.flatnonzero(run.closure)
+    if not closed.size:
+        return math.inf
+    return float(abs(run.object_position[-1] - run.object_position[closed[0]]))
+
+
+def _end_force(run, window: float = 1.0) -> float:
+    """N, the true forces' mean over the fingers and the last `window` s."""
+    return float(run.force[run.time >= run.time[-1] - window].mean())
+
+
+def drift_table(result: ExperimentResult) -> str:
+    """Per case: how far the object is at the end from where force closure found it (mean ± sd
+    over the seeds, and the largest), and the grasp force at the end or FINISH's successes."""
+    variants = [*BEYOND_PAPER_CONTROLLERS, "always"]
+    head = " | ".join([*(LABELS[c] for c in BEYOND_PAPER_CONTROLLERS), "this controller, `always`"])
+    rows = [
+        f"| case | object moved after force closure [mm] (largest); force at the end [N] or "
+        f"FINISH: {head} |",
+        "|" + " --- |" * (1 + len(variants)),
+    ]
+    cases = [("tape_roll", "pushes", "experiment 3's pushes, HOLD")]
+    for obj in ("tape_roll", "glass_bottle"):
+        for mode in ("hold", "finish"):
+            cases.append(
+                (obj, f"offcentre_{mode}", f"{obj}, {DRIFT_GOAL:g} N off-centre, {mode.upper()}")
+            )
+    for obj, case, label in cases:
+        cells = []
+        for variant in variants:
+            trials = result.select(o=obj, m=case, c=variant)
+            if not trials:
+                cells.append("-")
+                continue
+            moved = [_moved_after_closure(t.run) for t in trials]
+            if case.endswith("finish"):
+                ok = sum(t.run.outcome[-1] == 1 for t in trials)
+                tail = f"FINISH {ok} of {len(trials)}"
+            else:
+                tail = f"{np.mean([_end_force(t.run) for t in trials]):.2f} N"
+            cells.append(f"{_pm(moved, 1e3, 2)} ({max(moved) * 1e3:.2f}); {tail}")
+        if any(c != "-" for c in cells):
+            rows.append(f"| {label} | {' | '.join(cells)} |")
+    return "\n".join(rows)
+
+
 FALSE_CONTACT_HOURS = 10.0  # h of noise per sensor
 
 
@@ -710,6 +760,16 @@ def write_report(
             f"push at {FILTER_PUSH[0]:g} s; FINISH at 2 N with {LATENCY_NOISE_FACTOR}x the "
             "noise. True forces.",
             proportional_filter_table,
+        ),
+        "drift": (
+            "drift",
+            "How far the grasp lets the object go after force closure: experiment 3's goal step "
+            f"and pushes (HOLD), and a {DRIFT_GOAL:g} N goal with the object placed as in "
+            "experiment 2, off-centre, so that the far finger reaches its joint limit before the "
+            "squeeze is done, in HOLD and in FINISH. This controller holds the object where force "
+            "closure found it in HOLD (`drift_compensation: hold`); `always` holds it in FINISH "
+            "too. Each controller with its configuration's Ki.",
+            drift_table,
         ),
     }
     for name, (shows, intro, table) in beyond.items():
