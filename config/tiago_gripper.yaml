@@ -56,10 +56,12 @@ stiffness_max: 25000.0         # N/m, ceiling of the estimate
 stiffness_memory: 0.3          # s, forgetting time constant of the estimate (short: a flattened object is a new line)
 stiffness_min_excitation: 5.0e-5 # m, sd of the squeeze needed to learn (held still: k stays)
 proportional_cutoff: 2.0       # Hz, low-pass on what Kp sees (starts at zero on entering phase III; paper: .inf)
-drift_compensation: hold       # hold the object where force closure found it: none (paper), hold (in HOLD mode) or always
-drift_kp: 0.5                  # 1, proportional gain on the object's offset
+drift_compensation: none       # hold the object where grasped: none (paper; the default, see README), hold (in HOLD mode) or always
+drift_kp: 0.5                  # 1, proportional gain on the contacts' centroid offset
 drift_ki: 2.0                  # 1/s, integral gain
 drift_max_offset: 0.01         # m, bound of the integral term per axis
+drift_balance_rate: 1.0        # 1/s, how fast the held frame follows the forces' balance
+drift_tolerance: 0.0           # m, how far it may follow (0: held exactly where it was taken)
 
 # Safety envelope.
 max_delta_q: 5.0e-5      # m per cycle (50 mm/s at 1 kHz), largest command step in phase III

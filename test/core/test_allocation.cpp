@@ -38,58 +38,65 @@ TEST(Allocation, CounterSeesEveryKindOfAllocation) {
 }
 
 TEST(Allocation, UpdateAllocatesNothingOverAHundredThousandCycles) {
-  auto p = tgc_test::gripperParameters();
-  p.tuning.mode = core::ForceControlMode::kHold;
-  core::GraspController controller(p, tgc_test::gripperUrdf());
-  tgc_test::SpringGripperConfig config;
-  config.object_center = 0.006;
-  config.noise_std = 0.004;
-  tgc_test::SpringGripperPlant plant(config, 0.04);
+  for (auto drift : {core::DriftCompensation::kNone, core::DriftCompensation::kHold}) {
+    auto p = tgc_test::gripperParameters();
+    p.tuning.mode = core::ForceControlMode::kHold;
+    p.drift_compensation = drift;  // the shipped configuration, and with the object frame held
+    p.drift_tolerance = 0.0005;
+    core::GraspController controller(p, tgc_test::gripperUrdf());
+    tgc_test::SpringGripperConfig config;
+    config.object_center = 0.006;
+    config.noise_std = 0.004;
+    tgc_test::SpringGripperPlant plant(config, 0.04);
 
-  Eigen::VectorXd q(2), traj(2), cmd(2);
-  std::vector<core::TactileSample> samples(2);
-  q << plant.position(0), plant.position(1);
-  controller.start(0.0, q);
-  std::uint32_t events = 0;
-  long phase_changes = 0;
-  core::Phase last_phase = core::Phase::kTrajectory;
-  core::ForceControlTuning tuning = controller.tuning();
-
-  tgc_test::startCountingAllocations();
-  const double dt = 0.001;
-  for (int i = 0; i < 100000; ++i) {
-    const double t = i * dt;
-    const int in_grasp = i % 20000;  // five grasps of 20 s
-    if (in_grasp == 0) controller.start(t, q);
+    Eigen::VectorXd q(2), traj(2), cmd(2);
+    std::vector<core::TactileSample> samples(2);
     q << plant.position(0), plant.position(1);
-    traj.setConstant(in_grasp >= 2000 ? 0.0 : 0.04 * (1.0 - in_grasp / 2000.0));
-    samples[0] = plant.sample(0);
-    samples[1] = plant.sample(1);
-    if (in_grasp > 12000 && in_grasp < 12300) samples[1].stamp = 0.0;  // right sensor stale
-    if (in_grasp == 13000) samples[0].force = std::nan("");            // a NaN sample
-    if (in_grasp == 14000) {
-      tuning.ki = 6.2;  // run-time parameter change
-      controller.setTuning(tuning);
-      controller.setGoalForce(0, 2.0);
-    }
-    cmd = controller.update(t, dt, q, traj, samples);
-    if (in_grasp > 16000 && in_grasp < 16500) cmd << 0.045, 0.045;  // opened: contact lost
-    plant.step(t, dt, cmd(0), cmd(1));
-    events |= controller.status().events;
-    if (controller.status().joints[0].phase != last_phase) {
-      ++phase_changes;
-      last_phase = controller.status().joints[0].phase;
-    }
-  }
-  const long allocations = tgc_test::stopCountingAllocations();
+    controller.start(0.0, q);
+    std::uint32_t events = 0;
+    long phase_changes = 0;
+    core::Phase last_phase = core::Phase::kTrajectory;
+    core::ForceControlTuning tuning = controller.tuning();
+    double frame_time = 0.0;  // s with the object frame held (frame_error > 0)
 
-  EXPECT_EQ(allocations, 0);
-  // The run really went through what it claims to cover.
-  EXPECT_TRUE(events & core::kEventContact);
-  EXPECT_TRUE(events & core::kEventForceClosure);
-  EXPECT_TRUE(events & core::kEventContactLost);
-  EXPECT_TRUE(events & core::kEventSensorStale);
-  EXPECT_GE(phase_changes, 10);
+    tgc_test::startCountingAllocations();
+    const double dt = 0.001;
+    for (int i = 0; i < 100000; ++i) {
+      const double t = i * dt;
+      const int in_grasp = i % 20000;  // five grasps of 20 s
+      if (in_grasp == 0) controller.start(t, q);
+      q << plant.position(0), plant.position(1);
+      traj.setConstant(in_grasp >= 2000 ? 0.0 : 0.04 * (1.0 - in_grasp / 2000.0));
+      samples[0] = plant.sample(0);
+      samples[1] = plant.sample(1);
+      if (in_grasp > 12000 && in_grasp < 12300) samples[1].stamp = 0.0;  // right sensor stale
+      if (in_grasp == 13000) samples[0].force = std::nan("");            // a NaN sample
+      if (in_grasp == 14000) {
+        tuning.ki = 6.2;  // run-time parameter change
+        controller.setTuning(tuning);
+        controller.setGoalForce(0, 2.0);
+      }
+      cmd = controller.update(t, dt, q, traj, samples);
+      if (in_grasp > 16000 && in_grasp < 16500) cmd << 0.045, 0.045;  // opened: contact lost
+      plant.step(t, dt, cmd(0), cmd(1));
+      events |= controller.status().events;
+      if (controller.status().frame_error > 0.0) frame_time += dt;
+      if (controller.status().joints[0].phase != last_phase) {
+        ++phase_changes;
+        last_phase = controller.status().joints[0].phase;
+      }
+    }
+    const long allocations = tgc_test::stopCountingAllocations();
+
+    EXPECT_EQ(allocations, 0);
+    // The run really went through what it claims to cover.
+    EXPECT_TRUE(events & core::kEventContact);
+    EXPECT_TRUE(events & core::kEventForceClosure);
+    EXPECT_TRUE(events & core::kEventContactLost);
+    EXPECT_TRUE(events & core::kEventSensorStale);
+    EXPECT_GE(phase_changes, 10);
+    if (drift == core::DriftCompensation::kHold) EXPECT_GT(frame_time, 1.0);  // the frame was held
+  }
 }
 
 TEST(Allocation, ForceClosureAllocatesNothingOnAnyContactSet) {

@@ -766,17 +766,23 @@ DriftRun holdUnderPushes(core::GraspParameters p, double offset, double goal,
   return run;
 }
 
+// The shipped configuration with the object frame held in HOLD.
+core::GraspParameters heldFrameParameters() {
+  auto p = tgc_test::gripperParameters();
+  p.drift_compensation = core::DriftCompensation::kHold;
+  return p;
+}
+
 }  // namespace
 
-// drift_compensation hold (the default): experiment 3's kind of pushes (1.5-1.8 N for 0.5 s,
+// drift_compensation hold: experiment 3's kind of pushes (1.5-1.8 N for 0.5 s,
 // one way) leave the tape roll within 0.5 mm of where force closure found it, with the goal
 // force held (the simulation's drift experiment compares it with the paper's on both plants).
 TEST(GraspController, HeldFrameKeepsAPushedObjectWhereItWasGrasped) {
   const std::vector<std::array<double, 3>> pushes{
       {5.0, 6.0, -2.0}, {7.0, 8.0, -2.0}, {9.0, 10.0, -2.0}};
   for (std::uint32_t seed = 1; seed <= 5; ++seed) {
-    const auto held =
-        holdUnderPushes(tgc_test::gripperParameters(), 0.0, 2.0, {pushes}, 12.0, seed);
+    const auto held = holdUnderPushes(heldFrameParameters(), 0.0, 2.0, {pushes}, 12.0, seed);
     EXPECT_GE(held.moved, 0.0);
     EXPECT_LE(held.moved, 0.5e-3) << seed;
     EXPECT_NEAR(held.end_force, 2.0, 0.1) << seed;
@@ -788,12 +794,11 @@ TEST(GraspController, HeldFrameKeepsAPushedObjectWhereItWasGrasped) {
 // push the roll; it stays within 1 mm, where without the frame it is pushed further.
 TEST(GraspController, HeldFrameNeverPushesAnOffCentreObjectToReachItsGoal) {
   for (std::uint32_t seed = 1; seed <= 5; ++seed) {
-    const auto held = holdUnderPushes(tgc_test::gripperParameters(), 0.011, 4.0, {}, 8.0, seed);
+    const auto held = holdUnderPushes(heldFrameParameters(), 0.011, 4.0, {}, 8.0, seed);
     EXPECT_GE(held.moved, 0.0);
     EXPECT_LE(held.moved, 1e-3) << seed;
     EXPECT_LT(held.end_force, 4.0) << seed;  // short of the goal, as far as the limit allows
-    auto free = tgc_test::gripperParameters();
-    free.drift_compensation = core::DriftCompensation::kNone;
+    const auto free = tgc_test::gripperParameters();  // drift_compensation none
     EXPECT_GT(holdUnderPushes(free, 0.011, 4.0, {}, 8.0, seed).moved, 1e-3) << seed;
   }
 }
@@ -803,7 +808,7 @@ TEST(GraspController, HeldFrameNeverPushesAnOffCentreObjectToReachItsGoal) {
 // rises above what it was before the fault (plus the noise's share of the loop).
 TEST(GraspController, HeldFrameSensorFaultNeverSqueezesHarder) {
   for (std::uint32_t seed = 1; seed <= 5; ++seed) {
-    const auto run = holdUnderPushes(tgc_test::gripperParameters(), 0.0, 2.0, {}, 8.0, seed, 5.0);
+    const auto run = holdUnderPushes(heldFrameParameters(), 0.0, 2.0, {}, 8.0, seed, 5.0);
     EXPECT_GT(run.before_fault, 1.5);
     EXPECT_LE(run.peak_after, run.before_fault + 0.1) << seed;
   }

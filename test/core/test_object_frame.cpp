@@ -58,3 +58,21 @@ TEST(ObjectFrame, StartsAndRetargetsWithoutAStep) {
   EXPECT_NEAR(after.y(), held.y(), 1e-12);
   EXPECT_NEAR(f.target().y(), 0.02, 1e-15);
 }
+
+// drift_tolerance: the target follows the forces' balance at balance_rate, against the shift
+// unequal forces would give the object, and no further than the tolerance from where it was.
+TEST(ObjectFrame, RebalancesWithinItsTolerance) {
+  core::ObjectFrame f;
+  f.configure({0.5, 2.0, 0.01, 1.0, 0.0005});
+  f.start(Eigen::Vector3d::Zero());
+  f.rebalance(Eigen::Vector3d(0.0, 1e-4, 0.0), 0.1);
+  EXPECT_NEAR(f.target().y(), -1e-5, 1e-15);
+  for (int i = 0; i < 10000; ++i) f.rebalance(Eigen::Vector3d(0.0, 1e-4, 0.0), 0.1);
+  EXPECT_NEAR(f.target().norm(), 0.0005, 1e-12);
+  EXPECT_EQ(f.anchor(), Eigen::Vector3d::Zero());
+  core::ObjectFrame exact;  // the default tolerance 0: held exactly
+  exact.configure({0.5, 2.0, 0.01, 1.0, 0.0});
+  exact.start(Eigen::Vector3d::Zero());
+  exact.rebalance(Eigen::Vector3d(0.0, 1e-3, 0.0), 1.0);
+  EXPECT_EQ(exact.target(), Eigen::Vector3d::Zero());
+}

@@ -73,6 +73,7 @@ TEST(Parameters, TiagoConfigHasThePapersValuesWhereItDoesNotGoBeyondThem) {
   EXPECT_DOUBLE_EQ(p.stiffness_memory, 0.3);
   EXPECT_DOUBLE_EQ(p.stiffness_min_excitation, 5e-5);
   EXPECT_DOUBLE_EQ(p.proportional_cutoff, 2.0);
+  EXPECT_EQ(p.drift_compensation, core::DriftCompensation::kNone);
   EXPECT_DOUBLE_EQ(p.tuning.noise_threshold, 0.21);
   EXPECT_EQ(p.contact_samples, 1);
   ASSERT_EQ(p.sensors.size(), 2u);
@@ -118,6 +119,10 @@ TEST(Parameters, EveryInvalidFieldIsNamedWithItsRange) {
       {[](auto& p) { p.drift_ki = -1; }, "drift_ki", "must be in [0, 1000]"},
       {[](auto& p) { p.drift_kp = 2000; }, "drift_kp", "must be in [0, 1000]"},
       {[](auto& p) { p.drift_max_offset = 2; }, "drift_max_offset", "must be in [0, 1]"},
+      {[](auto& p) { p.drift_balance_rate = -1; }, "drift_balance_rate", "must be in [0, 1000]"},
+      {[](auto& p) { p.drift_tolerance = 2; }, "drift_tolerance", "must be in [0, 1]"},
+      {[](auto& p) { p.drift_compensation = static_cast<core::DriftCompensation>(7); },
+       "drift_compensation", "none, hold or always"},
       {[](auto& p) { p.settle_criterion = static_cast<core::SettleCriterion>(5); },
        "settle_criterion", "each_cycle or window"},
       {[](auto& p) {
@@ -273,6 +278,11 @@ TEST(Parameters, YamlTakesThePapersBehaviourBack) {
   EXPECT_EQ(p.settle_criterion, core::SettleCriterion::kEachCycle);
   EXPECT_FALSE(p.stiffness_estimation);
   EXPECT_EQ(p.proportional_cutoff, std::numeric_limits<double>::infinity());
+  base.replace(base.find("drift_compensation:"), 1, "#");
+  EXPECT_EQ(core::parametersFromYaml(base + "\ndrift_compensation: always\n").drift_compensation,
+            core::DriftCompensation::kAlways);
+  EXPECT_TRUE(yamlRejects(base + "\ndrift_compensation: sometimes\n", "drift_compensation",
+                          "none, hold, always"));
   EXPECT_TRUE(yamlRejects(base + "\ncontact_detection: sometimes\n", "contact_detection",
                           "not one of: threshold, cusum"));
   EXPECT_TRUE(yamlRejects(base + "\nsettle_criterion: soon\n", "settle_criterion",

@@ -1,7 +1,8 @@
-"""Drift beyond the paper (issue 12, item 4): the default holds the object where force closure
-found it (in HOLD), on both plants: experiment 3's pushes leave the tape roll within 0.5 mm of
-it, where the paper's configuration lets it go by more than 1 mm, and a 4 N goal with the
-object off-centre is not reached by pushing it more than 1 mm (in FINISH too with `always`)."""
+"""Drift beyond the paper (issue 12, item 4): drift_compensation hold keeps the object where the
+squeeze left it (in HOLD), on both plants: experiment 3's pushes leave the tape roll within
+0.5 mm of where the grasp held it before them, where the paper's configuration (and the
+default, none) lets it go by more than 1 mm, and a 4 N goal with the object off-centre is not
+reached by pushing it more than 1 mm (in FINISH too with `always`)."""
 
 from __future__ import annotations
 
@@ -17,16 +18,18 @@ def test_the_held_frame_keeps_the_object_where_it_was_grasped(plant, seeds):
     def moved(obj, case, variant):
         trials = result.select(o=obj, m=case, c=variant)
         assert len(trials) == seeds
-        return [report._moved_after_closure(t.run) for t in trials]
+        measure = report._moved_by_pushes if case == "pushes" else report._moved_after_closure
+        return [measure(t.run) for t in trials]
 
-    assert max(moved("tape_roll", "pushes", "tactile")) <= 0.5e-3
+    assert max(moved("tape_roll", "pushes", "hold")) <= 0.5e-3
     assert np.mean(moved("tape_roll", "pushes", "paper")) > 1e-3
-    for t in result.select(o="tape_roll", m="pushes", c="tactile"):
+    assert np.mean(moved("tape_roll", "pushes", "tactile")) > 1e-3  # the default: none
+    for t in result.select(o="tape_roll", m="pushes", c="hold"):
         assert abs(report._end_force(t.run) - 2.0) < 0.15  # the goal held, not given up
     for obj in ("tape_roll", "glass_bottle"):
-        assert max(moved(obj, "offcentre_hold", "tactile")) <= 1e-3, obj
+        assert max(moved(obj, "offcentre_hold", "hold")) <= 1e-3, obj
         assert max(moved(obj, "offcentre_finish", "always")) <= 1e-3, obj
-        for t in result.select(o=obj, m="offcentre_hold", c="tactile"):
+        for t in result.select(o=obj, m="offcentre_hold", c="hold"):
             assert t.run.force.max() <= 8.0  # max_force
     table = report.drift_table(result)
     assert "| experiment 3's pushes, HOLD |" in table

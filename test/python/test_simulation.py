@@ -10,6 +10,8 @@ from tactile_grasp_controller.simulation.experiments import KI_VALUES, STEP_TIME
 from tactile_grasp_controller.simulation.grasp import GraspSetup, run_grasp
 from tactile_grasp_controller.simulation.objects import GLASS_BOTTLE, TAPE_ROLL
 
+from tactile_grasp_controller import _core
+
 
 def mean_abs_displacement(result, obj, controller):
     return np.mean(
@@ -92,13 +94,29 @@ def test_goal_step_overshoot_stays_bounded_with_the_worlds_latency(experiment3):
         assert settle < 6.0, trial.name
 
 
-def test_higher_ki_drifts_further(experiment3):
+def _drift_after_pushes(run) -> float:
+    before = run.object_position[np.searchsorted(run.time, 14.0)]
+    return abs(run.object_position[-1] - before)
+
+
+def test_higher_ki_drifts_further_in_the_papers_configuration(experiment3):
+    """The paper's observation (Ki 6.2 gives way further than 3.1), with its configuration."""
+
     def drift(ki):
-        values = []
-        for trial in experiment3.select(ki=f"ki{ki}"):
-            run = trial.run
-            before = run.object_position[np.searchsorted(run.time, 14.0)]
-            values.append(abs(run.object_position[-1] - before))
-        return np.mean(values)
+        runs = [
+            run_grasp(dataclasses.replace(t.run.setup, controller="paper"))
+            for t in experiment3.select(ki=f"ki{ki}")
+        ]
+        return np.mean([_drift_after_pushes(r) for r in runs])
 
     assert drift(KI_VALUES[1]) > drift(KI_VALUES[0])
+
+
+def test_a_held_frame_keeps_the_pushed_object_whatever_the_ki(experiment3):
+    """drift_compensation hold: experiment 3's pushes leave the roll within 0.5 mm, with
+    either Ki."""
+    for trial in experiment3.trials:
+        setup = dataclasses.replace(
+            trial.run.setup, parameters={"drift_compensation": _core.DriftCompensation.HOLD}
+        )
+        assert _drift_after_pushes(run_grasp(setup)) <= 0.5e-3, trial.name

@@ -188,6 +188,8 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("drift_kp", &GraspParameters::drift_kp)
       .def_readwrite("drift_ki", &GraspParameters::drift_ki)
       .def_readwrite("drift_max_offset", &GraspParameters::drift_max_offset)
+      .def_readwrite("drift_balance_rate", &GraspParameters::drift_balance_rate)
+      .def_readwrite("drift_tolerance", &GraspParameters::drift_tolerance)
       .def_readwrite("jacobian_damping", &GraspParameters::jacobian_damping)
       .def_readwrite("max_delta_q", &GraspParameters::max_delta_q)
       .def_readwrite("backoff_speed", &GraspParameters::backoff_speed)

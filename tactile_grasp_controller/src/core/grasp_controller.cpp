@@ -69,7 +69,7 @@ StiffnessEstimator::Config stiffnessEstimatorConfig(const GraspParameters& p) {
 }
 
 ObjectFrame::Config objectFrameConfig(const GraspParameters& p) {
-  return {p.drift_kp, p.drift_ki, p.drift_max_offset};
+  return {p.drift_kp, p.drift_ki, p.drift_max_offset, p.drift_balance_rate, p.drift_tolerance};
 }
 
 GraspController::GraspController(const GraspParameters& parameters, const std::string& urdf_xml)
@@ -340,6 +340,28 @@ bool GraspController::holdsFrame() const {
           tuning_.mode == ForceControlMode::kHold);
 }
 
+// The frame is taken once the contacts have equalised their forces on the goals (every frame
+// sensor within goal_tolerance), where the per-sensor loops have slid the object as little as
+// the paper's do, so that the frame does not freeze the unequal forces of force closure; or
+// once a frame joint stands at its joint limit, beyond which the per-sensor loops would finish
+// the squeeze by pushing the object with the other finger.
+bool GraspController::frameMayStart() const {
+  bool reached = true;
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    if (!frame_sensor_[s]) continue;
+    if (!active_sensor_[s] || std::abs(goals_(s) - forces_(s)) > parameters_.goal_tolerance) {
+      reached = false;
+    }
+  }
+  if (reached) return true;
+  for (std::size_t j = 0; j < status_.joints.size(); ++j) {
+    if (!active_joint_[j]) continue;
+    const JointLimits& limits = kinematics_.limits(j);
+    if (last_command_(j) <= limits.lower || last_command_(j) >= limits.upper) return true;
+  }
+  return false;
+}
+
 // m, the contacts' common motion the law commanded last cycle (the mean of the frame rows).
 Eigen::Vector3d GraspController::commandedTranslation() const {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -352,17 +374,30 @@ Eigen::Vector3d GraspController::commandedTranslation() const {
   return count > 0 ? Eigen::Vector3d(sum / count) : sum;
 }
 
-// m, where the held object is: the centroid of the phase-III contacts (kinematics of this
-// cycle) less the shift their unequal forces give it between compliant contacts,
-// sum_i n_i f_i / (N k), so that the frame holds the object, not the fingers: an object that
-// creeps towards one finger inside the grasp, or one the table holds with unequal forces, is
-// seen where it is.
+// m, the centroid of the frame's contacts (kinematics of this cycle): what the frame holds.
+// Not the object's position estimated from the forces' imbalance (centroid less
+// sum_i n_i f_i / (N k)): when the table holds the object, moving the fingers together changes
+// the centroid and that term alike, the estimate does not move, and its integral wanders.
 Eigen::Vector3d GraspController::centroid() const {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   int count = 0;
   for (std::size_t s = 0; s < detectors_.size(); ++s) {
     if (!frame_sensor_[s]) continue;
-    sum += kinematics_.position(s) - normals_.col(s) * (control_forces_(s) / stiffness_);
+    sum += kinematics_.position(s);
+    ++count;
+  }
+  return count > 0 ? Eigen::Vector3d(sum / count) : sum;
+}
+
+// m, how far the contacts' unequal forces would shift the object between compliant contacts,
+// sum_i n_i f_i / (N k): the frame is moved against it, slowly and within drift_tolerance,
+// so that an object creeping towards one pad is followed instead of squeezed unevenly.
+Eigen::Vector3d GraspController::imbalance() const {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int count = 0;
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    if (!frame_sensor_[s] || !active_sensor_[s]) continue;
+    sum += normals_.col(s) * (control_forces_(s) / stiffness_);
     ++count;
   }
   return count > 0 ? Eigen::Vector3d(sum / count) : sum;
@@ -668,13 +703,14 @@ void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajec
     ForceControlTuning tuning = tuning_;
     tuning.stiffness = stiffness_;
     const Eigen::Vector3d* translation = nullptr;
-    if (holdsFrame()) {
+    if (holdsFrame() && (frame_held_ || frameMayStart())) {
       const Eigen::Vector3d here = centroid();
-      if (!frame_held_) {  // force closure, or HOLD chosen at run time: no step
+      if (!frame_held_) {  // the squeeze is done or blocked: from now on, no step
         object_frame_.start(here, commandedTranslation());
         frame_held_ = true;
       }
-      status_.frame_error = (here - object_frame_.target()).norm();
+      object_frame_.rebalance(imbalance(), dt);
+      status_.frame_error = (here - object_frame_.anchor()).norm();
       translation = &object_frame_.update(here, dt);
     } else {
       // Let go (FINISH chosen at run time): the law's integrals take the translation over.

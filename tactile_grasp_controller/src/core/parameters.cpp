@@ -209,6 +209,8 @@ std::vector<ParameterError> validate(const GraspParameters& p) {
   check.range("drift_kp", p.drift_kp, 0.0, ParameterLimits::kMaxGain, true);
   check.range("drift_ki", p.drift_ki, 0.0, ParameterLimits::kMaxGain, true);
   check.range("drift_max_offset", p.drift_max_offset, 0.0, 1.0, true);
+  check.range("drift_balance_rate", p.drift_balance_rate, 0.0, ParameterLimits::kMaxGain, true);
+  check.range("drift_tolerance", p.drift_tolerance, 0.0, 1.0, true);
   if (p.proportional_cutoff != std::numeric_limits<double>::infinity()) {
     check.range("proportional_cutoff", p.proportional_cutoff, 0.0, 1.0e5, false);
   }
@@ -441,6 +443,11 @@ const std::map<std::string, FieldReader>& fieldReaders() {
       {"drift_max_offset",
        plain<double>(
            "drift_max_offset", [](P & p) -> auto& { return p.drift_max_offset; })},
+      {"drift_balance_rate",
+       plain<double>(
+           "drift_balance_rate", [](P & p) -> auto& { return p.drift_balance_rate; })},
+      {"drift_tolerance", plain<double>(
+                              "drift_tolerance", [](P & p) -> auto& { return p.drift_tolerance; })},
       {"proportional_cutoff",
        plain<double>(
            "proportional_cutoff", [](P & p) -> auto& { return p.proportional_cutoff; })},

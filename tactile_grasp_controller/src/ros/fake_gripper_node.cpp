@@ -67,8 +67,11 @@ int main(int argc, char** argv) {
   pnh.param("rate", rate, rate);
 
   std::unique_ptr<FakeGripperHW> hw;
+  // The ROS time of the plant's t = 0: the loop's first period starts here too, so that the
+  // plant's clock (and every sample stamp) keeps up with ROS time through the set-up below.
+  const ros::Time origin = ros::Time::now();
   try {
-    hw = std::make_unique<FakeGripperHW>(config, q0, ros::Time::now().toSec());
+    hw = std::make_unique<FakeGripperHW>(config, q0, origin.toSec());
   } catch (const std::exception& e) {
     ROS_FATAL_STREAM("fake gripper: " << e.what());
     return 1;
@@ -162,7 +165,10 @@ int main(int argc, char** argv) {
   SimulatedObject object_msg;
   object_msg.contact_forces.resize(2);
   ros::Rate loop(rate);
-  ros::Time last = ros::Time::now();
+  // Not now(): the set-up since `origin` would be missing from the plant's clock, and every
+  // sample would look older than it is (by a few hundred ms under load), which a controller
+  // that looks up the fingers' positions at the samples' stamps sees as misaligned data.
+  ros::Time last = origin;
   std::array<double, 2> published_stamp{-1.0, -1.0};
   int cycle = 0;
   while (ros::ok()) {

@@ -105,8 +105,8 @@ struct GraspStatus {
   int unsettled_sensor = -1;        // kNotSettled: the sensor with the largest |error|
   double force_control_time = 0.0;  // s since this grasp first entered phase III
   double stiffness = 0.0;           // N/m, the k of eq. (3) in use (estimated or configured)
-  // drift_compensation: m, how far the phase-III contacts' centroid is from where force
-  // closure found it (0 without a held frame)
+  // drift_compensation: m, how far the phase-III contacts' centroid is from where the frame
+  // was taken (0 without a held frame)
   double frame_error = 0.0;
   std::uint32_t events = 0;  // GraspEvent bits of this cycle
   bool joint_state_invalid = false;
@@ -176,6 +176,7 @@ class GraspController {
   void filterProportionalForces(double dt);
   double squeezeAt(int column) const;
   Eigen::Vector3d centroid() const;
+  Eigen::Vector3d imbalance() const;
   double reapproachLimit(std::size_t joint, double wanted);
 
   GraspParameters parameters_;
@@ -207,6 +208,7 @@ class GraspController {
   std::vector<std::uint8_t> frame_sensor_;
   bool frame_held_ = false;  // the frame holds the object this cycle
   bool holdsFrame() const;
+  bool frameMayStart() const;
   Eigen::Vector3d commandedTranslation() const;
   // settle_criterion window: each phase-III sensor's latest new samples (a ring per row).
   static constexpr int kSettleSamples = ParameterLimits::kMaxSettleSamples + 1;

@@ -102,6 +102,10 @@ struct GraspParameters {
   double drift_kp = 0.5;           // 1, proportional gain on the centroid's offset
   double drift_ki = 2.0;           // 1/s, integral gain
   double drift_max_offset = 0.01;  // m, bound of the integral term per axis
+  // 1/s and m: the frame follows the forces' balance this fast, no further than drift_tolerance
+  // from where it was taken (an object creeping towards one pad, a table that holds it)
+  double drift_balance_rate = 1.0;
+  double drift_tolerance = 0.0;
   // Hz, cut-off of a first-order low-pass on the force that the proportional term of eq. (4)
   // sees (the integral needs none), so that Kp does not pass the sensor noise into the
   // command; infinite: unfiltered (the paper's)

@@ -317,19 +317,22 @@ def proportional_filter_setups(trials: int, plant: str, world: World):
 
 # Beyond the paper: drift (issue 12, item 4). Experiment 3's pushes in HOLD, and a 4 N goal
 # with the object placed as in experiment 2, off-centre, where the far finger reaches its
-# joint limit before the squeeze is done: in HOLD, and in FINISH also with drift_compensation
-# always (the default holds the object in HOLD only).
+# joint limit before the squeeze is done: in HOLD and in FINISH, with the default (none), with
+# drift_compensation hold and, in FINISH, always.
 DRIFT_GOAL = 4.0  # N
 DRIFT_DURATION = 10.0  # s
 
 
 def drift_setups(trials: int, plant: str, world: World):
-    """How far the grasp lets the object go: the paper's configuration, the authors' logic
-    and the default (which holds the object where force closure found it)."""
-    for controller in BEYOND_PAPER_CONTROLLERS:
+    """How far the grasp lets the object go: the paper's configuration, the authors' logic,
+    the default and the default holding the object (drift_compensation hold, always)."""
+    hold = {"drift_compensation": _core.DriftCompensation.HOLD}
+    always = {"drift_compensation": _core.DriftCompensation.ALWAYS}
+    pushed = [(c, c, {}) for c in BEYOND_PAPER_CONTROLLERS] + [("hold", "tactile", hold)]
+    for label, controller, parameters in pushed:
         for seed in range(1, trials + 1):
             yield (
-                f"tape_roll/pushes/{controller}/seed{seed}",
+                f"tape_roll/pushes/{label}/seed{seed}",
                 trial_setup(
                     world,
                     plant,
@@ -342,13 +345,13 @@ def drift_setups(trials: int, plant: str, world: World):
                     goal_schedule=[(STEP_TIME, 2.0)],
                     duration=EXPERIMENT3_DURATION,
                     disturbances=disturbances(seed),
+                    parameters=parameters,
                 ),
             )
     for obj in (TAPE_ROLL, GLASS_BOTTLE):
         for mode in ("hold", "finish"):
-            variants = [(c, c, {}) for c in BEYOND_PAPER_CONTROLLERS]
+            variants = list(pushed)
             if mode == "finish":
-                always = {"drift_compensation": _core.DriftCompensation.ALWAYS}
                 variants.append(("always", "tactile", always))
             for label, controller, parameters in variants:
                 yield from _condition(

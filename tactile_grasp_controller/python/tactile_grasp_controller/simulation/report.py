@@ -422,19 +422,35 @@ def _moved_after_closure(run) -> float:
     return float(abs(run.object_position[-1] - run.object_position[closed[0]]))
 
 
+def _moved_by_pushes(run) -> float:
+    """m, how far the object's centre is at the end from where it was when the first push
+    began (where the grasp held it)."""
+    start = run.setup.disturbances[0][0]
+    return float(
+        abs(run.object_position[-1] - run.object_position[np.searchsorted(run.time, start)])
+    )
+
+
 def _end_force(run, window: float = 1.0) -> float:
     """N, the true forces' mean over the fingers and the last `window` s."""
     return float(run.force[run.time >= run.time[-1] - window].mean())
 
 
 def drift_table(result: ExperimentResult) -> str:
-    """Per case: how far the object is at the end from where force closure found it (mean ± sd
-    over the seeds, and the largest), and the grasp force at the end or FINISH's successes."""
-    variants = [*BEYOND_PAPER_CONTROLLERS, "always"]
-    head = " | ".join([*(LABELS[c] for c in BEYOND_PAPER_CONTROLLERS), "this controller, `always`"])
+    """Per case: how far the object is at the end from where the grasp held it before the
+    pushes (experiment 3's), or from where force closure found it (the off-centre goal), mean ±
+    sd over the seeds and the largest; and the grasp force at the end or FINISH's successes."""
+    variants = [*BEYOND_PAPER_CONTROLLERS, "hold", "always"]
+    head = " | ".join(
+        [
+            *(LABELS[c] for c in BEYOND_PAPER_CONTROLLERS),
+            "this controller, `hold`",
+            "this controller, `always`",
+        ]
+    )
     rows = [
-        f"| case | object moved after force closure [mm] (largest); force at the end [N] or "
-        f"FINISH: {head} |",
+        f"| case | object moved [mm] (largest): by the pushes, or after force closure; force "
+        f"at the end [N] or FINISH: {head} |",
         "|" + " --- |" * (1 + len(variants)),
     ]
     cases = [("tape_roll", "pushes", "experiment 3's pushes, HOLD")]
@@ -450,7 +466,8 @@ def drift_table(result: ExperimentResult) -> str:
             if not trials:
                 cells.append("-")
                 continue
-            moved = [_moved_after_closure(t.run) for t in trials]
+            measure = _moved_by_pushes if case == "pushes" else _moved_after_closure
+            moved = [measure(t.run) for t in trials]
             if case.endswith("finish"):
                 ok = sum(t.run.outcome[-1] == 1 for t in trials)
                 tail = f"FINISH {ok} of {len(trials)}"
@@ -766,9 +783,9 @@ def write_report(
             "How far the grasp lets the object go after force closure: experiment 3's goal step "
             f"and pushes (HOLD), and a {DRIFT_GOAL:g} N goal with the object placed as in "
             "experiment 2, off-centre, so that the far finger reaches its joint limit before the "
-            "squeeze is done, in HOLD and in FINISH. This controller holds the object where force "
-            "closure found it in HOLD (`drift_compensation: hold`); `always` holds it in FINISH "
-            "too. Each controller with its configuration's Ki.",
+            "squeeze is done, in HOLD and in FINISH. `drift_compensation: hold` holds the object "
+            "where the squeeze left it (in HOLD), `always` in FINISH too; the default is `none`. "
+            "Each controller with its configuration's Ki.",
             drift_table,
         ),
     }
