@@ -500,31 +500,52 @@ core::GraspParameters lateSensorParameters(bool beyond_paper, double goal) {
   return p;
 }
 
+// The core's 1-D gripper plant with the fitted servo and sensor (80 ms unless changed) and
+// `object`, and a controller closing on it along the simulation's trajectory (cosine from 44 mm
+// to 0 in 2 s), one 1 kHz cycle per step().
+core::PlantConfig fittedPlant(const core::ObjectConfig& object, std::uint32_t seed) {
+  core::PlantConfig config;
+  config.object = object;
+  config.servo.continuous_effort = 12.5;
+  config.load_cell.latency = 0.08;
+  config.seed = seed;
+  return config;
+}
+
+struct LinePlantLoop {
+  LinePlantLoop(const core::GraspParameters& p, const core::PlantConfig& config)
+      : plant(config, 0.044, 0.044), controller(p, tgc_test::gripperUrdf()) {
+    q << plant.position(0), plant.position(1);
+    controller.start(0.0, q);
+  }
+  // One cycle at time t (then t advances).
+  void step() {
+    q << plant.position(0), plant.position(1);
+    traj.setConstant(0.022 * (1.0 + std::cos(M_PI * std::min(t / 2.0, 1.0))));
+    const std::vector<core::TactileSample> samples{plant.sample(0), plant.sample(1)};
+    const Eigen::VectorXd& cmd = controller.update(t, 0.001, q, traj, samples);
+    plant.step(0.001, cmd(0), cmd(1));
+    t += 0.001;
+  }
+  core::GripperPlant plant;
+  core::GraspController controller;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(2), traj = Eigen::VectorXd::Zero(2);
+  double t = 0.0;
+};
+
 // s from force closure to FINISH's success on the core's 1-D gripper plant (an object standing
 // on the table, free to slide between the fingers), the world of the simulation; -1: never.
 double finishAfterClosure(const core::GraspParameters& p, const core::ObjectConfig& object,
                           double latency, double noise, std::uint32_t seed) {
-  core::PlantConfig config;
-  config.object = object;
-  config.servo.continuous_effort = 12.5;
+  auto config = fittedPlant(object, seed);
   config.load_cell.latency = latency;
   config.load_cell.noise_std = {noise, noise};
-  config.seed = seed;
-  core::GripperPlant plant(config, 0.044, 0.044);
-  core::GraspController controller(p, tgc_test::gripperUrdf());
-  Eigen::VectorXd q(2), traj(2);
-  std::vector<core::TactileSample> samples(2);
-  q << plant.position(0), plant.position(1);
-  controller.start(0.0, q);
+  LinePlantLoop loop(p, config);
   double closure = -1.0;
   for (int i = 0; i < 8000; ++i) {
-    const double t = i * 0.001;
-    q << plant.position(0), plant.position(1);
-    traj.setConstant(0.022 * (1.0 + std::cos(M_PI * std::min(t / 2.0, 1.0))));
-    samples = {plant.sample(0), plant.sample(1)};
-    const Eigen::VectorXd& cmd = controller.update(t, 0.001, q, traj, samples);
-    plant.step(0.001, cmd(0), cmd(1));
-    const auto events = controller.status().events;
+    const double t = loop.t;
+    loop.step();
+    const auto events = loop.controller.status().events;
     if ((events & core::kEventForceClosure) && closure < 0) closure = t;
     if (events & core::kEventGoalReached) return closure < 0 ? -1.0 : t - closure;
   }
@@ -593,34 +614,21 @@ HoldResult holdWithMisjudgedStiffness(core::GraspParameters p, const core::Objec
   p.tuning.mode = core::ForceControlMode::kHold;
   p.tuning.stiffness = ratio * object.stiffness;
   for (auto& sensor : p.sensors) sensor.goal_force = goal;
-  core::PlantConfig config;
-  config.object = object;
-  config.servo.continuous_effort = 12.5;
-  config.load_cell.latency = 0.08;
-  config.seed = seed;
-  core::GripperPlant plant(config, 0.044, 0.044);
-  core::GraspController controller(p, tgc_test::gripperUrdf());
-  Eigen::VectorXd q(2), traj(2);
-  q << plant.position(0), plant.position(1);
-  controller.start(0.0, q);
+  LinePlantLoop loop(p, fittedPlant(object, seed));
   double sum = 0.0, sum2 = 0.0;
   int count = 0;
   for (int i = 0; i < 8000; ++i) {
-    const double t = i * 0.001;
-    q << plant.position(0), plant.position(1);
-    traj.setConstant(0.022 * (1.0 + std::cos(M_PI * std::min(t / 2.0, 1.0))));
-    const std::vector<core::TactileSample> samples{plant.sample(0), plant.sample(1)};
-    const Eigen::VectorXd& cmd = controller.update(t, 0.001, q, traj, samples);
-    plant.step(0.001, cmd(0), cmd(1));
+    const double t = loop.t;
+    loop.step();
     if (t >= 5.0) {
-      const double f = 0.5 * (plant.contactForce(0) + plant.contactForce(1));
+      const double f = 0.5 * (loop.plant.contactForce(0) + loop.plant.contactForce(1));
       sum += f;
       sum2 += f * f;
       ++count;
     }
   }
   const double mean = sum / count;
-  return {std::sqrt(std::max(0.0, sum2 / count - mean * mean)), plant.plasticDeformation()};
+  return {std::sqrt(std::max(0.0, sum2 / count - mean * mean)), loop.plant.plasticDeformation()};
 }
 
 core::ObjectConfig glassBottle() {
@@ -681,22 +689,10 @@ TEST(GraspController, FinishSucceedsWithAMisjudgedKOnceItIsLearnt) {
 TEST(GraspController, ATuningsStiffnessResetsTheEstimate) {
   auto p = lateSensorParameters(true, 2.0);
   p.tuning.stiffness = 200.0;
-  core::PlantConfig config;
-  config.load_cell.latency = 0.08;
-  core::GripperPlant plant(config, 0.044, 0.044);
-  core::GraspController controller(p, tgc_test::gripperUrdf());
-  Eigen::VectorXd q(2), traj(2);
-  q << plant.position(0), plant.position(1);
-  controller.start(0.0, q);
+  LinePlantLoop loop(p, fittedPlant(core::ObjectConfig{}, 1));
+  auto& controller = loop.controller;
   EXPECT_EQ(controller.status().stiffness, 200.0);
-  for (int i = 0; i < 3000; ++i) {
-    const double t = i * 0.001;
-    q << plant.position(0), plant.position(1);
-    traj.setConstant(0.022 * (1.0 + std::cos(M_PI * std::min(t / 2.0, 1.0))));
-    const std::vector<core::TactileSample> samples{plant.sample(0), plant.sample(1)};
-    const Eigen::VectorXd& cmd = controller.update(t, 0.001, q, traj, samples);
-    plant.step(0.001, cmd(0), cmd(1));
-  }
+  for (int i = 0; i < 3000; ++i) loop.step();
   EXPECT_NEAR(controller.status().stiffness, 1000.0, 150.0);  // the roll's
   auto tuning = controller.tuning();
   tuning.stiffness = 3000.0;
@@ -724,34 +720,24 @@ DriftRun holdUnderPushes(core::GraspParameters p, double offset, double goal,
                          std::uint32_t seed, double fault_at = -1.0) {
   p.tuning.mode = core::ForceControlMode::kHold;
   for (auto& sensor : p.sensors) sensor.goal_force = goal;
-  core::PlantConfig config;
+  auto config = fittedPlant(core::ObjectConfig{}, seed);
   config.object.offset = offset;
   config.object.static_friction = 0.25;  // the fitted world's table
   config.object.kinetic_friction = 0.2;
-  config.servo.continuous_effort = 12.5;
-  config.load_cell.latency = 0.08;
-  config.seed = seed;
-  core::GripperPlant plant(config, 0.044, 0.044);
-  core::GraspController controller(p, tgc_test::gripperUrdf());
-  Eigen::VectorXd q(2), traj(2);
-  q << plant.position(0), plant.position(1);
-  controller.start(0.0, q);
+  LinePlantLoop loop(p, config);
+  auto& plant = loop.plant;
   DriftRun run;
   double at_closure = 0.0;
   bool closed = false;
   const int steps = static_cast<int>(duration / 0.001);
   for (int i = 0; i < steps; ++i) {
-    const double t = i * 0.001;
+    const double t = loop.t;
     double push = 0.0;
     for (const auto& [t0, t1, force] : pushes) push += (t >= t0 && t < t1) ? force : 0.0;
     plant.setExternalForce(push);
     if (fault_at >= 0.0 && t >= fault_at) plant.setSensorFault(0, core::LoadCellFault::kStale);
-    q << plant.position(0), plant.position(1);
-    traj.setConstant(0.022 * (1.0 + std::cos(M_PI * std::min(t / 2.0, 1.0))));
-    const std::vector<core::TactileSample> samples{plant.sample(0), plant.sample(1)};
-    const Eigen::VectorXd& cmd = controller.update(t, 0.001, q, traj, samples);
-    plant.step(0.001, cmd(0), cmd(1));
-    if (!closed && (controller.status().events & core::kEventForceClosure)) {
+    loop.step();
+    if (!closed && (loop.controller.status().events & core::kEventForceClosure)) {
       closed = true;
       at_closure = plant.objectPosition();
     }

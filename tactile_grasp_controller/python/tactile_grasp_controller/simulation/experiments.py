@@ -148,6 +148,25 @@ def disturbances(seed: int, count: int = 3) -> list[tuple[float, float, float]]:
     return pushes
 
 
+def experiment3_trial(world: World, plant: str, controller: str, seed: int, **kw) -> GraspSetup:
+    """Experiment 3's trial `seed`: the centred tape roll in HOLD at 1 N, stepped to 2 N at
+    STEP_TIME, then the seed's pushes."""
+    return trial_setup(
+        world,
+        plant,
+        TAPE_ROLL,
+        controller,
+        seed,
+        centred=True,
+        mode="hold",
+        goal_force=1.0,
+        goal_schedule=[(STEP_TIME, 2.0)],
+        duration=EXPERIMENT3_DURATION,
+        disturbances=disturbances(seed),
+        **kw,
+    )
+
+
 def experiment3_setups(trials: int, plant: str, world: World):
     """Force maintenance (HOLD): a goal step, then random pushes, with Ki 3.1 and 6.2. Only
     this package's controller: the baseline has no force goal, and the authors' logic holds
@@ -156,20 +175,7 @@ def experiment3_setups(trials: int, plant: str, world: World):
         for seed in range(1, trials + 1):
             yield (
                 f"tape_roll/ki{ki}/seed{seed}",
-                trial_setup(
-                    world,
-                    plant,
-                    TAPE_ROLL,
-                    "tactile",
-                    seed,
-                    centred=True,
-                    mode="hold",
-                    goal_force=1.0,
-                    goal_schedule=[(STEP_TIME, 2.0)],
-                    ki=ki,
-                    duration=EXPERIMENT3_DURATION,
-                    disturbances=disturbances(seed),
-                ),
+                experiment3_trial(world, plant, "tactile", seed, ki=ki),
             )
 
 
@@ -331,23 +337,8 @@ def drift_setups(trials: int, plant: str, world: World):
     pushed = [(c, c, {}) for c in BEYOND_PAPER_CONTROLLERS] + [("hold", "tactile", hold)]
     for label, controller, parameters in pushed:
         for seed in range(1, trials + 1):
-            yield (
-                f"tape_roll/pushes/{label}/seed{seed}",
-                trial_setup(
-                    world,
-                    plant,
-                    TAPE_ROLL,
-                    controller,
-                    seed,
-                    centred=True,
-                    mode="hold",
-                    goal_force=1.0,
-                    goal_schedule=[(STEP_TIME, 2.0)],
-                    duration=EXPERIMENT3_DURATION,
-                    disturbances=disturbances(seed),
-                    parameters=parameters,
-                ),
-            )
+            setup = experiment3_trial(world, plant, controller, seed, parameters=parameters)
+            yield f"tape_roll/pushes/{label}/seed{seed}", setup
     for obj in (TAPE_ROLL, GLASS_BOTTLE):
         for mode in ("hold", "finish"):
             variants = list(pushed)
