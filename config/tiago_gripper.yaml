@@ -50,12 +50,12 @@ settle_time: 0.3         # s, within tolerance this long: FINISH succeeds
 settle_timeout: 15.0     # s, FINISH aborts if not settled this long after entering phase III (the
                          # paper's gains need about 6 s on the glass bottle)
 jacobian_damping: 0.001  # m, damped least squares lambda
-stiffness_estimation: true     # learn k online from force against squeeze (RLS; paper: false, k as configured)
+stiffness_estimation: false    # learn k online from force against squeeze (RLS; off by default until a sensor's bias jump cannot teach it: README)
 stiffness_min: 100.0           # N/m, floor of the estimate (a low k is a high loop gain)
 stiffness_max: 25000.0         # N/m, ceiling of the estimate
 stiffness_memory: 0.3          # s, forgetting time constant of the estimate (short: a flattened object is a new line)
 stiffness_min_excitation: 5.0e-5 # m, sd of the squeeze needed to learn (held still: k stays)
-proportional_cutoff: 2.0       # Hz, low-pass on what Kp sees (starts at zero on entering phase III; paper: .inf)
+proportional_cutoff: .inf      # Hz, low-pass on what Kp sees (2 halves the jitter, but one sensor's jump then reaches the other fingers: README)
 drift_compensation: none       # hold the object where grasped: none (paper; the default, see README), hold (in HOLD mode) or always
 drift_kp: 0.5                  # 1, proportional gain on the contacts' centroid offset
 drift_ki: 2.0                  # 1/s, integral gain

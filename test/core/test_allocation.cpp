@@ -43,6 +43,8 @@ TEST(Allocation, UpdateAllocatesNothingOverAHundredThousandCycles) {
     p.tuning.mode = core::ForceControlMode::kHold;
     p.drift_compensation = drift;  // the shipped configuration, and with the object frame held
     p.drift_tolerance = 0.0005;
+    p.stiffness_estimation = drift == core::DriftCompensation::kHold;  // and the options
+    if (drift == core::DriftCompensation::kHold) p.proportional_cutoff = 2.0;
     core::GraspController controller(p, tgc_test::gripperUrdf());
     tgc_test::SpringGripperConfig config;
     config.object_center = 0.006;

@@ -533,6 +533,13 @@ struct LinePlantLoop {
   double t = 0.0;
 };
 
+// The shipped configuration with the learnt k and the proportional low-pass (options).
+core::GraspParameters learnt(core::GraspParameters p) {
+  p.stiffness_estimation = true;
+  p.proportional_cutoff = 2.0;
+  return p;
+}
+
 // s from force closure to FINISH's success on the core's 1-D gripper plant (an object standing
 // on the table, free to slide between the fingers), the world of the simulation; -1: never.
 double finishAfterClosure(const core::GraspParameters& p, const core::ObjectConfig& object,
@@ -644,7 +651,7 @@ core::ObjectConfig glassBottle() {
 
 }  // namespace
 
-// stiffness_estimation with the shipped configuration: for a k misjudged from x0.2 to x5 the
+// stiffness_estimation and proportional_cutoff 2 Hz: for a k misjudged from x0.2 to x5 the
 // force in HOLD jitters at most 1.5 times as much as with the right k (which is the noise's
 // doing alone) and the roll keeps no more permanent deformation, at a goal below its elastic
 // limit. The paper's fixed-k loop at x0.2 rings (and flattens the roll): the test can fail.
@@ -653,7 +660,7 @@ TEST(GraspController, LearntStiffnessKeepsTheLoopStableForAMisjudgedK) {
   const std::vector<std::pair<core::ObjectConfig, double>> cases{{roll, 1.5}, {glassBottle(), 2.0}};
   for (const auto& [object, goal] : cases) {
     for (std::uint32_t seed = 1; seed <= 3; ++seed) {
-      const auto shipped = tgc_test::gripperParameters();
+      const auto shipped = learnt(tgc_test::gripperParameters());
       const HoldResult right = holdWithMisjudgedStiffness(shipped, object, goal, 1.0, seed);
       for (double ratio : {0.2, 0.5, 2.0, 5.0}) {
         const HoldResult r = holdWithMisjudgedStiffness(shipped, object, goal, ratio, seed);
@@ -674,7 +681,7 @@ TEST(GraspController, FinishSucceedsWithAMisjudgedKOnceItIsLearnt) {
   for (const auto& object : {roll, glassBottle()}) {
     for (double ratio : {0.2, 5.0}) {
       for (std::uint32_t seed = 1; seed <= 10; ++seed) {
-        auto p = lateSensorParameters(true, 2.0);
+        auto p = learnt(lateSensorParameters(true, 2.0));
         p.tuning.stiffness = ratio * object.stiffness;
         const double after = finishAfterClosure(p, object, 0.08, 1.5 * 0.045, seed);
         EXPECT_GE(after, 0.0) << object.stiffness << " x" << ratio << " " << seed;
@@ -687,7 +694,7 @@ TEST(GraspController, FinishSucceedsWithAMisjudgedKOnceItIsLearnt) {
 // A k set at run time is the estimator's new prior: what was learnt is dropped, and the
 // status reports the k in use.
 TEST(GraspController, ATuningsStiffnessResetsTheEstimate) {
-  auto p = lateSensorParameters(true, 2.0);
+  auto p = learnt(lateSensorParameters(true, 2.0));
   p.tuning.stiffness = 200.0;
   LinePlantLoop loop(p, fittedPlant(core::ObjectConfig{}, 1));
   auto& controller = loop.controller;
@@ -752,9 +759,9 @@ DriftRun holdUnderPushes(core::GraspParameters p, double offset, double goal,
   return run;
 }
 
-// The shipped configuration with the object frame held in HOLD.
+// The learnt configuration with the object frame held in HOLD.
 core::GraspParameters heldFrameParameters() {
-  auto p = tgc_test::gripperParameters();
+  auto p = learnt(tgc_test::gripperParameters());
   p.drift_compensation = core::DriftCompensation::kHold;
   return p;
 }
@@ -784,7 +791,7 @@ TEST(GraspController, HeldFrameNeverPushesAnOffCentreObjectToReachItsGoal) {
     EXPECT_GE(held.moved, 0.0);
     EXPECT_LE(held.moved, 1e-3) << seed;
     EXPECT_LT(held.end_force, 4.0) << seed;  // short of the goal, as far as the limit allows
-    const auto free = tgc_test::gripperParameters();  // drift_compensation none
+    const auto free = learnt(tgc_test::gripperParameters());  // drift_compensation none
     EXPECT_GT(holdUnderPushes(free, 0.011, 4.0, {}, 8.0, seed).moved, 1e-3) << seed;
   }
 }

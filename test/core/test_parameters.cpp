@@ -69,10 +69,10 @@ TEST(Parameters, TiagoConfigHasThePapersValuesWhereItDoesNotGoBeyondThem) {
   EXPECT_EQ(p.contact_detection, core::ContactDetection::kCusum);
   EXPECT_DOUBLE_EQ(p.reapproach_distance, 0.00025);
   EXPECT_DOUBLE_EQ(p.max_sensor_latency, 0.2);
-  EXPECT_TRUE(p.stiffness_estimation);
+  EXPECT_FALSE(p.stiffness_estimation);  // an option (README)
   EXPECT_DOUBLE_EQ(p.stiffness_memory, 0.3);
   EXPECT_DOUBLE_EQ(p.stiffness_min_excitation, 5e-5);
-  EXPECT_DOUBLE_EQ(p.proportional_cutoff, 2.0);
+  EXPECT_EQ(p.proportional_cutoff, std::numeric_limits<double>::infinity());
   EXPECT_EQ(p.drift_compensation, core::DriftCompensation::kNone);
   EXPECT_DOUBLE_EQ(p.tuning.noise_threshold, 0.21);
   EXPECT_EQ(p.contact_samples, 1);

@@ -1,5 +1,6 @@
-"""A misjudged stiffness beyond the paper (issue 12, item 2): the default configuration learns
-k online and low-passes what its proportional term sees; on both plants, with k from x0.2 to
+"""A misjudged stiffness beyond the paper (issue 12, item 2): with stiffness_estimation and
+proportional_cutoff 2 Hz (experiments.LEARNT) the controller learns k online and low-passes what
+its proportional term sees; on both plants, with k from x0.2 to
 x5, its grasp force (the fingers' mean) in HOLD jitters at most 1.5 times as much as with the
 right k, it flattens the roll no more, and FINISH succeeds within 3 s at 1.5x the noise. The
 paper's fixed-k loop rings at x0.2 (the test can fail)."""
@@ -66,11 +67,13 @@ def test_the_proportional_low_pass_cuts_the_squeezes_jitter_and_every_cutoff_fin
     assert "| none |" in report.proportional_filter_table(result)
 
 
-def test_the_paper_configuration_neither_learns_nor_filters():
-    paper = make_parameters(GraspSetup(None, controller="paper"))
-    assert not paper.stiffness_estimation and math.isinf(paper.proportional_cutoff)
-    shipped = make_parameters(GraspSetup(None, controller="tactile"))
-    assert shipped.stiffness_estimation and shipped.proportional_cutoff == 2.0
+def test_the_paper_configuration_and_the_default_neither_learn_nor_filter():
+    """Both are options (README): the experiments judge them through experiments.LEARNT."""
+    for controller in ("paper", "tactile"):
+        p = make_parameters(GraspSetup(None, controller=controller))
+        assert not p.stiffness_estimation and math.isinf(p.proportional_cutoff)
+    learnt = make_parameters(GraspSetup(None, parameters=experiments.LEARNT))
+    assert learnt.stiffness_estimation and learnt.proportional_cutoff == 2.0
 
 
 def test_the_estimator_through_the_bindings_finds_k_and_holds_without_excitation():

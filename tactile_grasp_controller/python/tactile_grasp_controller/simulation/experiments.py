@@ -243,6 +243,10 @@ def latency_setups(trials: int, plant: str, world: World):
 # permanent deformation) and FINISH at LATENCY_NOISE_FACTOR times it. The tape roll's goal,
 # 1.5 N, lies below its 2 N yield, so that with the right k the loop leaves it undeformed.
 STIFFNESS_RATIOS = (0.2, 0.5, 1.0, 2.0, 5.0)  # the controller's k / the object's
+# This controller with the learnt k and the proportional low-pass (options, off by default:
+# README, *How the controller decides*): the "tactile" trials of the stiffness and drift
+# experiments.
+LEARNT = {"stiffness_estimation": True, "proportional_cutoff": 2.0}
 STIFFNESS_OBJECTS = ((TAPE_ROLL, 1.5), (GLASS_BOTTLE, GOAL_FORCE))
 STIFFNESS_HOLD_DURATION = 7.0  # s
 STIFFNESS_JITTER_WINDOW = 3.0  # s at the end of HOLD
@@ -257,6 +261,7 @@ def stiffness_setups(trials: int, plant: str, world: World):
     for obj, goal in STIFFNESS_OBJECTS:
         for ratio in STIFFNESS_RATIOS:
             for controller in BEYOND_PAPER_CONTROLLERS:
+                parameters = LEARNT if controller == "tactile" else {}
                 for mode, trial_world, duration in runs:
                     yield from _condition(
                         f"{obj.name}/{mode}/k{ratio:g}/{controller}",
@@ -270,6 +275,7 @@ def stiffness_setups(trials: int, plant: str, world: World):
                         mode=mode,
                         stiffness=ratio * obj.stiffness,
                         duration=duration,
+                        parameters=parameters,
                     )
 
 
@@ -290,7 +296,7 @@ def proportional_filter_setups(trials: int, plant: str, world: World):
     """The default controller with each proportional_cutoff."""
     noisy = dataclasses.replace(world, noise_std=LATENCY_NOISE_FACTOR * world.noise_std)
     for cutoff in PROPORTIONAL_CUTOFFS:
-        parameters = {"proportional_cutoff": cutoff}
+        parameters = {**LEARNT, "proportional_cutoff": cutoff}
         label = cutoff_label(cutoff)
         yield from _condition(
             f"tape_roll/step/{label}",
@@ -332,9 +338,10 @@ DRIFT_DURATION = 10.0  # s
 def drift_setups(trials: int, plant: str, world: World):
     """How far the grasp lets the object go: the paper's configuration, the authors' logic,
     the default and the default holding the object (drift_compensation hold, always)."""
-    hold = {"drift_compensation": _core.DriftCompensation.HOLD}
-    always = {"drift_compensation": _core.DriftCompensation.ALWAYS}
-    pushed = [(c, c, {}) for c in BEYOND_PAPER_CONTROLLERS] + [("hold", "tactile", hold)]
+    hold = {**LEARNT, "drift_compensation": _core.DriftCompensation.HOLD}
+    always = {**LEARNT, "drift_compensation": _core.DriftCompensation.ALWAYS}
+    pushed = [(c, c, LEARNT if c == "tactile" else {}) for c in BEYOND_PAPER_CONTROLLERS]
+    pushed.append(("hold", "tactile", hold))
     for label, controller, parameters in pushed:
         for seed in range(1, trials + 1):
             setup = experiment3_trial(world, plant, controller, seed, parameters=parameters)
