@@ -765,8 +765,9 @@ def write_report(
             + " times the object's: HOLD at the world's noise (the tape roll at 1.5 N, below "
             "its 2 N yield; the bottle at 2 N), the true forces' sd over its last "
             f"{STIFFNESS_JITTER_WINDOW:.0f} s; FINISH at {LATENCY_NOISE_FACTOR}x the noise. "
-            "This controller learns k online (`stiffness_estimation`) and low-passes what its "
-            "proportional term sees (`proportional_cutoff`). Deformation: the 1-D plant's "
+            "This controller with the options on (`experiments.LEARNT`): it learns k online "
+            "(`stiffness_estimation`) and low-passes what its proportional term sees "
+            "(`proportional_cutoff` 2 Hz). Deformation: the 1-D plant's "
             "(MuJoCo's bodies are rigid, 0).",
             stiffness_table,
         ),
@@ -785,6 +786,7 @@ def write_report(
             "experiment 2, off-centre, so that the far finger reaches its joint limit before the "
             "squeeze is done, in HOLD and in FINISH. `drift_compensation: hold` holds the object "
             "where the squeeze left it (in HOLD), `always` in FINISH too; the default is `none`. "
+            "This controller's trials run with `experiments.LEARNT`. "
             "Each controller with its configuration's Ki.",
             drift_table,
         ),
