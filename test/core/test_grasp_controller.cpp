@@ -533,6 +533,18 @@ struct LinePlantLoop {
   double t = 0.0;
 };
 
+// The paper's glass bottle on the core's 1-D plant (yields only past 20 mm of squeeze).
+core::ObjectConfig glassBottle() {
+  core::ObjectConfig bottle;
+  bottle.mass = 0.265;
+  bottle.diameter = 0.058;
+  bottle.stiffness = 2500.0;
+  bottle.damping = 5.0;
+  bottle.elastic_limit = 0.02;
+  bottle.hardening = 0.9;
+  return bottle;
+}
+
 // The shipped configuration with the learnt k and the proportional low-pass (options).
 core::GraspParameters learnt(core::GraspParameters p) {
   p.stiffness_estimation = true;
@@ -568,13 +580,7 @@ double finishAfterClosure(const core::GraspParameters& p, const core::ObjectConf
 // breaks any run of settled cycles.
 TEST(GraspController, FinishSucceedsWithLateNoisySensorsWhenTheForceIsPredicted) {
   core::ObjectConfig roll;  // the plant's default object is the paper's tape roll
-  core::ObjectConfig bottle;
-  bottle.mass = 0.265;
-  bottle.diameter = 0.058;
-  bottle.stiffness = 2500.0;
-  bottle.damping = 5.0;
-  bottle.elastic_limit = 0.02;
-  for (const auto& object : {roll, bottle}) {
+  for (const auto& object : {roll, glassBottle()}) {
     for (double latency : {0.08, 0.15}) {
       int predicted = 0, paper = 0;
       for (std::uint32_t seed = 1; seed <= 10; ++seed) {
@@ -636,17 +642,6 @@ HoldResult holdWithMisjudgedStiffness(core::GraspParameters p, const core::Objec
   }
   const double mean = sum / count;
   return {std::sqrt(std::max(0.0, sum2 / count - mean * mean)), loop.plant.plasticDeformation()};
-}
-
-core::ObjectConfig glassBottle() {
-  core::ObjectConfig bottle;
-  bottle.mass = 0.265;
-  bottle.diameter = 0.058;
-  bottle.stiffness = 2500.0;
-  bottle.damping = 5.0;
-  bottle.elastic_limit = 0.02;
-  bottle.hardening = 0.9;
-  return bottle;
 }
 
 }  // namespace
