@@ -1,6 +1,7 @@
 # The two commands of the README:
 #   make demo   the main job (a grasp by the real controller code on a simulated gripper)
 #   make test   every test suite, formatting and lint, with one summary line
+#   make campaign  the fault-injection campaign (README, Tests)
 # Each runs the same idempotent setup first (tools/setup.sh).
 SHELL := /bin/bash
 export PATH := /usr/bin:$(PATH)
@@ -9,7 +10,7 @@ CXX_SOURCES = $(shell git ls-files '*.cpp' '*.h' 2>/dev/null || find tactile_gra
 PY_SOURCES = tactile_grasp_controller/python tactile_grasp_controller/nodes tactile_labjack_driver test \
   tools benchmark
 
-.PHONY: setup demo test lint format bench clean
+.PHONY: setup demo test lint format bench campaign clean
 
 setup:
 	@tools/setup.sh
@@ -28,6 +29,9 @@ lint:
 format:
 	@clang-format -i $(CXX_SOURCES)
 	@$(VENV)/ruff format $(PY_SOURCES)
+
+campaign: setup
+	@$(VENV)/tactile-grasp campaign --trials 1000 --seed 1 --plant both --out out/campaign
 
 bench: setup
 	@build/devel/lib/tactile_grasp_controller/core_benchmark --benchmark_repetitions=5 \

@@ -249,6 +249,111 @@ TEST(GraspController, OverloadBacksOff) {
   EXPECT_GT(d.controller.command()(0) - before(0), 0.5 * p.backoff_speed * 0.1);
 }
 
+TEST(GraspController, AnOverloadedChainNeverClosesWhateverTheIntegralAsks) {
+  // A large integral (a loop that waited long below its goal) asks for more while the force
+  // is already above max_force: the back-off has the say, the chain only opens.
+  auto p = tgc_test::gripperParameters();
+  p.tuning.mode = core::ForceControlMode::kHold;
+  p.tuning.kp = 0.05;
+  p.tuning.ki = 50.0;
+  Driver d(p);
+  d.run(20, {0.5, 0.5});
+  ASSERT_EQ(d.joint(0), Phase::kForceControl);
+  d.run(300, {0.3, 0.3});                          // far below the goal: the integral grows
+  d.run(30, {p.sensors[0].max_force + 1.0, 0.3});  // the overload arrives
+  ASSERT_TRUE(d.controller.status().sensors[0].overload);
+  double previous = d.controller.command()(0);
+  for (int i = 0; i < 100; ++i) {
+    d.step({p.sensors[0].max_force + 1.0, 0.3});
+    EXPECT_GE(d.controller.command()(0), previous) << "cycle " << i;  // q_left grows: opening
+    previous = d.controller.command()(0);
+  }
+}
+
+TEST(GraspController, AnOverloadAnywhereStopsEveryJointFromClosing) {
+  // Found by the campaign: the right cell stuck at 0 N, its finger followed its trajectory
+  // through the object into the left one, whose force went 1.3 N past max_force.
+  auto p = tgc_test::gripperParameters();
+  Driver d(p);
+  auto closing = [&](int cycles, const std::vector<double>& forces) {
+    for (int i = 0; i < cycles; ++i) {
+      d.traj.setConstant(std::max(0.0, 0.04 - 0.01 * d.t));  // closing at 10 mm/s
+      d.step(forces);
+    }
+  };
+  closing(30, {0.5, 0.0});  // the left finger touches, the right one feels nothing
+  ASSERT_EQ(d.joint(0), Phase::kContact);
+  ASSERT_EQ(d.joint(1), Phase::kTrajectory);
+  closing(30, {p.sensors[0].max_force + 1.0, 0.0});
+  ASSERT_TRUE(d.controller.status().sensors[0].overload);
+  double previous = d.controller.command()(1);
+  for (int i = 0; i < 100; ++i) {
+    closing(1, {p.sensors[0].max_force + 1.0, 0.0});
+    EXPECT_GE(d.controller.command()(1), previous) << "cycle " << i;  // no closer
+    previous = d.controller.command()(1);
+  }
+  closing(100, {0.5, 0.0});  // the overload over: the right finger closes on again
+  EXPECT_LT(d.controller.command()(1), previous);
+}
+
+TEST(GraspController, AFrozenPhaseOneJointRejoinsItsTrajectoryAtRejoinSpeed) {
+  // Found by the campaign: a dropout while closing froze the chain, and when it ended the
+  // finger jumped to where the trajectory had gone (34 mm in one cycle).
+  auto p = tgc_test::gripperParameters();
+  core::GraspController controller(p, tgc_test::gripperUrdf());
+  Eigen::VectorXd q = Eigen::VectorXd::Constant(2, 0.04), traj = q;
+  std::vector<core::TactileSample> samples{{0.0, 0.0}, {0.0, 0.0}};
+  controller.start(0.0, q);
+  double t = 0.0, left_stamp = 0.0;
+  double largest_step = 0.0;
+  Eigen::VectorXd previous = q;
+  for (int i = 1; i <= 1500; ++i) {
+    t = i * 0.001;
+    traj.setConstant(std::max(0.01, 0.04 - 0.03 * t));  // closing at 30 mm/s to 10 mm
+    const bool dropout = t > 0.1 && t < 0.6;            // no left sample for 0.5 s
+    if (i % 10 == 0) {
+      if (!dropout) left_stamp = t;
+      samples = {{0.0, left_stamp}, {0.0, t}};
+    }
+    const Eigen::VectorXd& cmd = controller.update(t, 0.001, q, traj, samples);
+    if (t > 0.25 && t < 0.6) EXPECT_TRUE(controller.status().joints[0].frozen);
+    largest_step = std::max(largest_step, previous(0) - cmd(0));
+    previous = cmd;
+    q = cmd;
+  }
+  EXPECT_LE(largest_step, p.max_delta_q + 1e-12);
+  EXPECT_DOUBLE_EQ(previous(0), 0.01);  // caught up with the trajectory
+}
+
+TEST(GraspController, ADropoutDuringAJointStateFaultIsReported) {
+  Driver d(tgc_test::gripperParameters());
+  d.run(10, {0.0, 0.0});
+  d.q(1) = std::numeric_limits<double>::quiet_NaN();
+  for (int i = 0; i < 200; ++i) {  // the samples stop too
+    d.t += 0.001;
+    d.controller.update(d.t, 0.001, d.q, d.traj, d.samples);
+  }
+  EXPECT_TRUE(d.controller.status().joint_state_invalid);
+  EXPECT_TRUE(d.controller.status().sensors[0].stale);
+  EXPECT_TRUE(d.controller.status().sensors[1].stale);
+}
+
+TEST(GraspController, APreemptingGoalContinuesFromTheCommandLastSent) {
+  auto p = tgc_test::gripperParameters();
+  core::GraspController controller(p, tgc_test::gripperUrdf());
+  Eigen::VectorXd q = Eigen::VectorXd::Constant(2, 0.03);
+  controller.start(0.0, q);
+  // The finger lags its command (it was opening): measured 0.1 mm closer than commanded.
+  const Eigen::VectorXd sent = Eigen::VectorXd::Constant(2, 0.0301);
+  controller.start(0.01, q, sent);
+  EXPECT_EQ(controller.command(), sent);
+  // Without a command (or with one that is not a number) it starts from the measurement.
+  Eigen::VectorXd nan = sent;
+  nan(0) = std::numeric_limits<double>::quiet_NaN();
+  controller.start(0.02, q, nan);
+  EXPECT_EQ(controller.command(), q);
+}
+
 TEST(GraspController, StaleSensorFreezesItsChain) {
   auto p = tgc_test::gripperParameters();
   p.tuning.mode = core::ForceControlMode::kHold;
@@ -298,6 +403,45 @@ TEST(GraspController, NonFiniteJointStateFreezesEverything) {
   const Eigen::VectorXd cmd = d.controller.update(d.t, 0.001, d.q, d.traj, d.samples);
   EXPECT_TRUE(d.controller.status().joint_state_invalid);
   EXPECT_EQ(cmd, held);
+}
+
+TEST(GraspController, AClockOrPeriodThatIsNotUsableHoldsEveryJoint) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  for (auto [now, dt] : {std::pair{nan, 0.001},
+                         {inf, 0.001},
+                         {0.02, nan},
+                         {0.02, inf},
+                         {0.02, -0.001},
+                         {0.02, 0.0}}) {
+    Driver d(tgc_test::gripperParameters());
+    d.run(10, {0.0, 0.0});
+    const Eigen::VectorXd held = d.controller.command();
+    d.traj.setConstant(0.0);
+    const Eigen::VectorXd cmd = d.controller.update(now, dt, d.q, d.traj, d.samples);
+    EXPECT_TRUE(d.controller.status().time_invalid) << now << " " << dt;
+    EXPECT_EQ(cmd, held) << now << " " << dt;
+    d.t += 0.001;  // a usable cycle follows the trajectory again
+    d.controller.update(d.t, 0.001, d.q, d.traj, d.samples);
+    EXPECT_FALSE(d.controller.status().time_invalid);
+    EXPECT_NE(d.controller.command(), held);
+  }
+}
+
+TEST(GraspController, InForceHasTheTuningAndGoalsSetSince) {
+  core::GraspController controller(tgc_test::gripperParameters(), tgc_test::gripperUrdf());
+  auto tuning = controller.tuning();
+  tuning.noise_threshold = 0.4;
+  controller.setTuning(tuning);
+  controller.setGoalForce(1, 3.0);
+  const auto in_force = controller.inForce();
+  EXPECT_DOUBLE_EQ(in_force.tuning.noise_threshold, 0.4);
+  EXPECT_DOUBLE_EQ(in_force.sensors[1].goal_force, 3.0);
+  EXPECT_DOUBLE_EQ(in_force.sensors[0].goal_force, controller.parameters().sensors[0].goal_force);
+  tuning.noise_threshold = 3.5;  // above the new goal of the right sensor only
+  const auto errors = core::validateTuningChange(in_force, tuning);
+  ASSERT_FALSE(errors.empty());
+  EXPECT_EQ(errors.back().field, "sensors[right].goal_force");
 }
 
 TEST(GraspController, ChainsEnterPhaseThreeInTheCycleTheContactsBecomeForceClosure) {

@@ -221,6 +221,28 @@ TEST(Parameters, GoalAboveMaximumIsRejected) {
   EXPECT_EQ(errors[0].field, "sensors[left].goal_force");
 }
 
+TEST(Parameters, RunTimeChangesAreJudgedAsTheYamlIs) {
+  const auto p = gripperParameters();  // goal 1 N, max 8 N, f_theta 0.21 N, release 0.05 N
+  auto tuning = p.tuning;
+  tuning.noise_threshold = 0.5;
+  EXPECT_TRUE(core::validateTuningChange(p, tuning).empty());
+  auto field_of = [](const std::vector<core::ParameterError>& errors, const std::string& field) {
+    for (const auto& e : errors)
+      if (e.field == field) return true;
+    return false;
+  };
+  tuning.noise_threshold = 0.05;  // at the release threshold
+  EXPECT_TRUE(field_of(core::validateTuningChange(p, tuning), "release_threshold"));
+  tuning.noise_threshold = 9.0;  // above max_force
+  EXPECT_TRUE(field_of(core::validateTuningChange(p, tuning), "sensors[left].max_force"));
+  tuning.noise_threshold = 3.0;  // above the goal
+  EXPECT_TRUE(field_of(core::validateTuningChange(p, tuning), "sensors[left].goal_force"));
+  EXPECT_TRUE(core::validateGoalChange(p, 1, 2.0).empty());
+  EXPECT_TRUE(field_of(core::validateGoalChange(p, 1, 0.1), "sensors[right].goal_force"));
+  EXPECT_TRUE(field_of(core::validateGoalChange(p, 1, 9.0), "sensors[right].goal_force"));
+  EXPECT_TRUE(field_of(core::validateGoalChange(p, 7, 1.0), "sensor"));
+}
+
 TEST(Parameters, ExceptionTextListsEveryError) {
   auto p = gripperParameters();
   p.tuning.kp = -1;

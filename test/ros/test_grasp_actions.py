@@ -367,6 +367,9 @@ class GraspActions(unittest.TestCase):
             (self.set_stiffness(0.0), "stiffness"),
             (self.set_stiffness(math.nan), "stiffness"),
             (self.set_threshold(5.0), "noise_threshold"),
+            # Judged as the YAML is: f_theta at the release threshold, a goal below f_theta.
+            (self.set_threshold(0.05), "release_threshold"),
+            (self.set_target([], [0.1]), "must be above noise_threshold"),
             (self.set_mode("sometimes"), "hold, finish"),
         ]
         for response, fragment in bad:

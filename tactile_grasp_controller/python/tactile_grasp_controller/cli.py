@@ -12,7 +12,7 @@ from tqdm import tqdm
 
 from tactile_grasp_controller.analysis import analyze, grasp_metrics
 from tactile_grasp_controller.analysis.recording import TopicNames
-from tactile_grasp_controller.simulation import experiments, report, single_grasp
+from tactile_grasp_controller.simulation import campaign, experiments, report, single_grasp
 from tactile_grasp_controller.simulation.objects import OBJECTS
 from tactile_grasp_controller.simulation.world import load_world
 
@@ -106,6 +106,32 @@ def _analyze(args) -> int:
     return 1 if result.errors else 0
 
 
+def _campaign(args) -> int:
+    plants = ("mujoco", "line") if args.plant == "both" else (args.plant,)
+    bags = args.out / "violations"
+    if args.replay is not None:
+        for plant in plants:
+            trial = campaign.run_trial(args.seed, args.replay, plant, bags, always=True)
+            print(f"{campaign.trial_name(trial.draw)}: {trial.outcome}, bag {trial.bag}")
+            for v in trial.violations:
+                print(f"  {v.kind} at {v.time:.3f} s: {v.detail}")
+        return 0
+    results = []
+    for plant in plants:
+        with tqdm(
+            total=args.trials, desc=f"campaign ({plant})", unit="trial", file=sys.stderr
+        ) as bar:
+            results.append(
+                campaign.run_campaign(
+                    args.trials, args.seed, plant, args.jobs, bags, lambda _: bar.update(1)
+                )
+            )
+    path = campaign.write_report(results, args.out)
+    violations = sum(len(t.violations) for r in results for t in r.trials)
+    print(f"report: {path}: {violations} invariant violations")
+    return 1 if violations else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="tactile-grasp", description=__doc__)
     commands = parser.add_subparsers(dest="command", required=True)
@@ -185,6 +211,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     g.add_argument("--out", type=Path, default=Path("out") / "grasp")
 
+    c = commands.add_parser(
+        "campaign", help="randomised grasps with injected faults, invariants checked every cycle"
+    )
+    c.add_argument("--trials", type=int, default=1000, help="trials per plant")
+    c.add_argument("--seed", type=int, default=1, help="the campaign's seed")
+    c.add_argument("--plant", choices=("both", "mujoco", "line"), default="both")
+    c.add_argument("--jobs", type=int, default=experiments.default_jobs())
+    c.add_argument("--out", type=Path, default=Path("out") / "campaign")
+    c.add_argument(
+        "--replay", type=int, default=None, metavar="K", help="rerun trial K only, with its bag"
+    )
+
     a = commands.add_parser("analyze", help="bags (robot or simulation) into metrics and figures")
     a.add_argument("bags", nargs="+", type=Path, help="bag files, or folders of them")
     a.add_argument("--out", type=Path, default=Path("out") / "analysis")
@@ -214,6 +252,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "analyze":
             return _analyze(args)
+        if args.command == "campaign":
+            return _campaign(args)
         if args.what == "grasp":
             _simulate_grasp(args)
         else:

@@ -4,6 +4,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
+
 #include "tactile_grasp_controller/core/contact_detector.h"
 #include "tactile_grasp_controller/core/cusum.h"
 #include "tactile_grasp_controller/core/grasp_controller.h"
@@ -30,15 +32,29 @@ class PyGraspController {
         q_(static_cast<Eigen::Index>(parameters.joints.size())),
         trajectory_(q_.size()) {}
 
-  void start(double now, const std::vector<double>& q) {
+  void start(double now, const std::vector<double>& q, const std::vector<double>& command) {
+    checkTime(now, 1.0);
     checkSize(q, "q_measured");
-    controller_.start(now, toEigen(q));
+    if (command.empty()) {
+      controller_.start(now, toEigen(q));
+      return;
+    }
+    checkSize(command, "q_command");
+    controller_.start(now, toEigen(q), toEigen(command));
   }
+  // A joint state or a sample that is not a number is a fault the controller survives (it
+  // holds); a clock, a period or a vector of the wrong size is a caller's error.
   std::vector<double> update(double now, double dt, const std::vector<double>& q,
                              const std::vector<double>& trajectory,
                              const std::vector<TactileSample>& samples) {
+    checkTime(now, dt);
     checkSize(q, "q_measured");
     checkSize(trajectory, "q_trajectory");
+    const auto sensors = controller_.parameters().sensors.size();
+    if (samples.size() != sensors) {
+      throw py::value_error("samples must have one per sensor (" + std::to_string(sensors) +
+                            "), got " + std::to_string(samples.size()));
+    }
     q_ = toEigen(q);
     trajectory_ = toEigen(trajectory);
     return toList(controller_.update(now, dt, q_, trajectory_, samples));
@@ -46,6 +62,12 @@ class PyGraspController {
   GraspController& controller() { return controller_; }
 
  private:
+  static void checkTime(double now, double dt) {
+    if (!std::isfinite(now)) throw py::value_error("now must be a finite time (s)");
+    if (!std::isfinite(dt) || !(dt > 0.0)) {
+      throw py::value_error("dt must be a finite period above 0 s, got " + std::to_string(dt));
+    }
+  }
   void checkSize(const std::vector<double>& v, const char* name) const {
     if (v.size() != static_cast<std::size_t>(q_.size())) {
       throw py::value_error(std::string(name) + " must have one value per controlled joint (" +
@@ -294,28 +316,39 @@ PYBIND11_MODULE(_core, m) {
   py::class_<PyGraspController>(m, "GraspController")
       .def(py::init<const GraspParameters&, const std::string&>(), py::arg("parameters"),
            py::arg("urdf"))
-      .def("start", &PyGraspController::start, py::arg("now"), py::arg("q_measured"))
+      .def("start", &PyGraspController::start, py::arg("now"), py::arg("q_measured"),
+           py::arg("q_command") = std::vector<double>{},
+           "Begins a grasp; it continues from q_command, the command last sent (default: "
+           "q_measured).")
       .def("update", &PyGraspController::update, py::arg("now"), py::arg("dt"),
            py::arg("q_measured"), py::arg("q_trajectory"), py::arg("samples"))
       .def(
           "set_tuning",
           [](PyGraspController& c, const ForceControlTuning& t) {
-            const auto errors = validate(t);
+            const auto errors = validateTuningChange(c.controller().inForce(), t);
             if (!errors.empty()) throw InvalidParameters(errors);
             c.controller().setTuning(t);
           },
           py::arg("tuning"))
       .def(
           "set_goal_force",
-          [](PyGraspController& c, std::size_t sensor, double goal) {
+          [](PyGraspController& c, long sensor, double goal) {
             const auto& sensors = c.controller().parameters().sensors;
-            if (sensor >= sensors.size()) throw py::index_error("no such sensor");
-            const auto errors = validateGoalForce(sensors[sensor], goal);
+            if (sensor < 0 || static_cast<std::size_t>(sensor) >= sensors.size()) {
+              throw py::index_error("sensor " + std::to_string(sensor) + ": 0 to " +
+                                    std::to_string(sensors.size() - 1));
+            }
+            const auto index = static_cast<std::size_t>(sensor);
+            const auto errors = validateGoalChange(c.controller().inForce(), index, goal);
             if (!errors.empty()) throw InvalidParameters(errors);
-            c.controller().setGoalForce(sensor, goal);
+            c.controller().setGoalForce(index, goal);
           },
           py::arg("sensor"), py::arg("goal"))
       .def_property_readonly("tuning", [](PyGraspController& c) { return c.controller().tuning(); })
+      .def_property_readonly(
+          "in_force", [](PyGraspController& c) { return c.controller().inForce(); },
+          "The configured parameters with the tuning and goals set since (a copy): what a "
+          "run-time change is validated against.")
       .def_property_readonly(
           "status", [](PyGraspController& c) { return c.controller().status(); },
           "A copy of the last cycle's status.");
@@ -353,7 +386,12 @@ PYBIND11_MODULE(_core, m) {
       .value("STALE", LoadCellFault::kStale)
       .value("STUCK", LoadCellFault::kStuck)
       .value("NAN", LoadCellFault::kNan)
-      .value("BIAS", LoadCellFault::kBias);
+      .value("BIAS", LoadCellFault::kBias)
+      .value("STAMP_INFINITE", LoadCellFault::kStampInfinite)
+      .value("STAMP_FUTURE", LoadCellFault::kStampFuture)
+      .value("STAMP_REPEATED", LoadCellFault::kStampRepeated)
+      .value("STAMP_BACKWARDS", LoadCellFault::kStampBackwards);
+  m.def("parse_load_cell_fault", &parseLoadCellFault, py::arg("name"));
   py::class_<LoadCells>(m, "LoadCells")
       .def(py::init<const LoadCellConfig&, std::uint32_t>(), py::arg("config"), py::arg("seed"))
       .def(
@@ -365,7 +403,9 @@ PYBIND11_MODULE(_core, m) {
       .def("sample", &LoadCells::sample, py::arg("sensor"))
       .def("set_fault", &LoadCells::setFault, py::arg("sensor"), py::arg("fault"),
            py::arg("value") = 0.0)
-      .def("fault", &LoadCells::fault, py::arg("sensor"));
+      .def("fault", &LoadCells::fault, py::arg("sensor"))
+      .def_property_readonly("capacity", &LoadCells::capacity)
+      .def_static("check_fault", &LoadCells::checkFault, py::arg("fault"), py::arg("value"));
   py::class_<ObjectConfig>(m, "ObjectConfig")
       .def(py::init<>())
       .def_readwrite("mass", &ObjectConfig::mass)
@@ -391,6 +431,7 @@ PYBIND11_MODULE(_core, m) {
   py::class_<GripperPlant>(m, "GripperPlant")
       .def(py::init<const PlantConfig&, double, double>(), py::arg("config"), py::arg("q0_left"),
            py::arg("q0_right"))
+      .def_readonly_static("MAX_STEP", &GripperPlant::kMaxStep)
       .def("step", &GripperPlant::step, py::arg("dt"), py::arg("command_left"),
            py::arg("command_right"))
       .def("set_external_force", &GripperPlant::setExternalForce, py::arg("force"))

@@ -123,6 +123,7 @@ GraspController::GraspController(const GraspParameters& parameters, const std::s
   rejoining_.assign(nj, 0);
   reapproached_.assign(nj, 0);
   clamp_direction_.assign(nj, 0);
+  overload_along_ = overload_shift_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(nj));
   hold_ = command_ = last_command_ = q_measured_ = Eigen::VectorXd::Zero(nj);
   first_contact_q_ = first_contact_along_ = Eigen::VectorXd::Zero(nj);
   history_q_ = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nj), kHistory);
@@ -143,6 +144,15 @@ void GraspController::setTuning(const ForceControlTuning& tuning) {
   for (auto& detector : detectors_) detector.setNoiseThreshold(tuning.noise_threshold);
 }
 
+GraspParameters GraspController::inForce() const {
+  GraspParameters in_force = parameters_;
+  in_force.tuning = tuning_;
+  for (std::size_t s = 0; s < in_force.sensors.size(); ++s) {
+    in_force.sensors[s].goal_force = goals_(static_cast<Eigen::Index>(s));
+  }
+  return in_force;
+}
+
 void GraspController::setGoalForce(std::size_t sensor, double goal) {
   if (sensor >= parameters_.sensors.size()) return;
   const double max_force = parameters_.sensors[sensor].max_force;
@@ -151,7 +161,8 @@ void GraspController::setGoalForce(std::size_t sensor, double goal) {
   goals_(sensor) = clamped;
 }
 
-void GraspController::start(double now, const Eigen::VectorXd& q_measured) {
+void GraspController::start(double now, const Eigen::VectorXd& q_measured,
+                            const Eigen::VectorXd& q_command) {
   (void)now;
   for (auto& detector : detectors_) detector.reset();
   for (std::size_t s = 0; s < detectors_.size(); ++s) {
@@ -173,8 +184,11 @@ void GraspController::start(double now, const Eigen::VectorXd& q_measured) {
   first_contact_pending_ = 0;
   touched_mask_ = 0;
   std::fill(reapproached_.begin(), reapproached_.end(), 0);
-  command_ = q_measured;
-  last_command_ = q_measured;
+  // A new grasp continues from the last command (JTC starts a new trajectory from its
+  // desired state): its first cycle is bounded against what was last sent, as any other.
+  const bool continuous = q_command.size() == q_measured.size() && q_command.allFinite();
+  command_ = continuous ? q_command : q_measured;
+  last_command_ = command_;
   closure_dirty_ = false;
   closure_retry_in_ = 0;
   settled_time_ = 0.0;
@@ -196,7 +210,7 @@ void GraspController::start(double now, const Eigen::VectorXd& q_measured) {
 }
 
 void GraspController::observe(double now, const std::vector<TactileSample>& samples) {
-  if (samples.size() != detectors_.size()) return;
+  if (samples.size() != detectors_.size() || !std::isfinite(now)) return;
   for (std::size_t s = 0; s < detectors_.size(); ++s) {
     copyFreshness(detectors_[s].update(now, samples[s]), status_.sensors[s]);
   }
@@ -211,9 +225,20 @@ const Eigen::VectorXd& GraspController::update(double now, double dt,
   last_command_ = command_;
 
   status_.joint_state_invalid = !q_measured.allFinite();
-  if (status_.joint_state_invalid || samples.size() != detectors_.size()) {
-    // Nothing can be trusted: hold every joint where it was commanded.
-    for (auto& j : status_.joints) j.frozen = true;
+  // A clock that is not a number would judge no sample stale, a dt that is not positive would
+  // unwind the integral: neither moves a joint.
+  status_.time_invalid = !std::isfinite(now) || !std::isfinite(dt) || !(dt > 0.0);
+  if (status_.joint_state_invalid || status_.time_invalid || samples.size() != detectors_.size()) {
+    // Nothing can be trusted: hold every joint where it was commanded; a phase-I joint
+    // rejoins its trajectory gradually afterwards, never in one step. The sensors' freshness
+    // goes on being judged (a dropout during a joint-state fault is still reported).
+    if (!status_.time_invalid) observe(now, samples);
+    for (std::size_t j = 0; j < status_.joints.size(); ++j) {
+      status_.joints[j].frozen = true;
+      if (status_.joints[j].phase == Phase::kTrajectory && !rejoining_[j]) {
+        rejoining_[j] = kCatchingUp;
+      }
+    }
     return command_;
   }
   q_measured_ = q_measured;
@@ -729,6 +754,10 @@ void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajec
     joint.delta = 0.0;
     if (joint.frozen) {
       command_(j) = last_command_(j);
+      // The trajectory moves on meanwhile: once the fault heals, the joint catches up with
+      // it within max_delta_q per cycle instead of jumping to it (a disconnect while closing
+      // is centimetres); a rejoin after contact keeps its slower rejoin_speed.
+      if (joint.phase == Phase::kTrajectory && !rejoining_[j]) rejoining_[j] = kCatchingUp;
       continue;
     }
     switch (joint.phase) {
@@ -758,6 +787,7 @@ void GraspController::applyEnvelope(double dt, const Eigen::VectorXd& q_trajecto
 
   // Back off along -n on every overloaded chain: the reference itself moves, so the retreat
   // accumulates until the force is below max_force again.
+  overload_along_.setZero();
   for (std::size_t s = 0; s < n; ++s) {
     if (!status_.sensors[s].overload) continue;
     const auto rows = jacobian.middleRows<3>(3 * static_cast<Eigen::Index>(s));
@@ -769,6 +799,8 @@ void GraspController::applyEnvelope(double dt, const Eigen::VectorXd& q_trajecto
       const double shift = -step * along / (along * along + damping2);
       hold_(j) += shift;
       command_(j) += shift;
+      overload_along_(j) = along;
+      overload_shift_(j) = shift;
     }
   }
 
@@ -781,9 +813,13 @@ void GraspController::applyEnvelope(double dt, const Eigen::VectorXd& q_trajecto
     const double wanted = command_(j);
     const double previous = last_command_(j);
     const JointLimits& limits = kinematics_.limits(j);
-    const double step = joint.phase == Phase::kForceControl ? parameters_.max_delta_q
-                                                            : parameters_.rejoin_speed * dt;
+    const double step = joint.phase == Phase::kForceControl || rejoining_[j] == kCatchingUp
+                            ? parameters_.max_delta_q
+                            : parameters_.rejoin_speed * dt;
     double value = std::clamp(wanted, previous - step, previous + step);
+    // An overloaded chain never closes: however much more the force law asks for (a late or
+    // misjudged loop may ask a lot), it backs off until the force is below max_force again.
+    if (overload_along_(j) * (value - previous) > 0.0) value = previous + overload_shift_(j);
     value = std::clamp(value, limits.lower, limits.upper);
     // Remember which way the bound cut the command, for the next cycle's anti-windup.
     clamp_direction_[j] = joint.phase != Phase::kForceControl ? 0
@@ -795,7 +831,26 @@ void GraspController::applyEnvelope(double dt, const Eigen::VectorXd& q_trajecto
     }
     command_(j) = value;
   }
+  // An overload anywhere: no joint closes, in any phase. The other fingers push through the
+  // object (a finger whose cell is stuck, feeling nothing, would squeeze as plain JTC does).
+  bool any_overload = false;
+  for (const auto& sensor : status_.sensors) any_overload = any_overload || sensor.overload;
+  for (std::size_t j = 0; any_overload && j < nj; ++j) {
+    if (closingDirection(j) * (command_(j) - last_command_(j)) > 0.0)
+      command_(j) = last_command_(j);
+  }
   for (std::size_t j = 0; j < nj; ++j) status_.joints[j].command = command_(j);
+}
+
+// Which way joint j moves its sensors into the object: the sum of J.n over the sensors whose
+// chain holds it (the kinematics as last computed; 0 before any).
+double GraspController::closingDirection(std::size_t j) const {
+  const Eigen::MatrixXd& jacobian = kinematics_.jacobian();
+  double along = 0.0;
+  for (int s : joint_sensors_[j]) {
+    along += jacobian.middleRows<3>(3 * s).col(static_cast<Eigen::Index>(j)).dot(normals_.col(s));
+  }
+  return along;
 }
 
 void GraspController::updateOutcome(double dt) {

@@ -87,7 +87,28 @@ double GripperPlant::gap() const {
   return fingers_[0].q + fingers_[1].q + 2.0 * config_.finger_offset;
 }
 
+int GripperPlant::checked(int finger) {
+  if (finger < 0 || finger > 1) {
+    throw std::out_of_range("finger " + std::to_string(finger) + ": 0 (left) or 1 (right)");
+  }
+  return finger;
+}
+
+void GripperPlant::setExternalForce(double force) {
+  if (!std::isfinite(force)) throw std::invalid_argument("external force must be finite (N)");
+  external_force_ = force;
+}
+
 void GripperPlant::step(double dt, double command_left, double command_right) {
+  if (!std::isfinite(dt) || !(dt > 0.0) || dt > kMaxStep) {
+    std::ostringstream out;
+    out << "plant step: dt = " << dt << " s must be in (0, " << kMaxStep
+        << "] s (for a longer time, call step again)";
+    throw std::invalid_argument(out.str());
+  }
+  if (!std::isfinite(command_left) || !std::isfinite(command_right)) {
+    throw std::invalid_argument("plant step: command_left and command_right must be finite (m)");
+  }
   const std::array<double, 2> command{command_left, command_right};
   const int substeps = std::max(1, static_cast<int>(std::lround(dt / config_.physics_dt)));
   const double h = dt / substeps;

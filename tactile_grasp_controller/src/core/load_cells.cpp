@@ -7,19 +7,93 @@
 
 namespace tactile_grasp_controller::core {
 
+namespace {
+
+constexpr LoadCellFault kFaults[] = {
+    LoadCellFault::kNone,        LoadCellFault::kStale,         LoadCellFault::kStuck,
+    LoadCellFault::kNan,         LoadCellFault::kBias,          LoadCellFault::kStampInfinite,
+    LoadCellFault::kStampFuture, LoadCellFault::kStampRepeated, LoadCellFault::kStampBackwards};
+
+}  // namespace
+
+const char* toString(LoadCellFault fault) {
+  switch (fault) {
+    case LoadCellFault::kNone:
+      return "none";
+    case LoadCellFault::kStale:
+      return "stale";
+    case LoadCellFault::kStuck:
+      return "stuck";
+    case LoadCellFault::kNan:
+      return "nan";
+    case LoadCellFault::kBias:
+      return "bias";
+    case LoadCellFault::kStampInfinite:
+      return "stamp_infinite";
+    case LoadCellFault::kStampFuture:
+      return "stamp_future";
+    case LoadCellFault::kStampRepeated:
+      return "stamp_repeated";
+    case LoadCellFault::kStampBackwards:
+      return "stamp_backwards";
+  }
+  return "unknown";
+}
+
+LoadCellFault parseLoadCellFault(const std::string& name) {
+  std::string known;
+  for (LoadCellFault fault : kFaults) {
+    if (name == toString(fault)) return fault;
+    known += std::string(known.empty() ? "" : ", ") + toString(fault);
+  }
+  throw std::invalid_argument("sensor fault '" + name + "': one of " + known);
+}
+
 LoadCells::LoadCells(const LoadCellConfig& config, std::uint32_t seed)
-    : config_(config), rng_(seed) {}
+    : config_(config), rng_(seed) {
+  if (!std::isfinite(config.rate) || !(config.rate > 0.0)) {
+    throw std::invalid_argument("load cells: rate must be finite and above 0 Hz");
+  }
+  if (!std::isfinite(config.latency) || !(config.latency >= 0.0)) {
+    throw std::invalid_argument("load cells: latency must be finite and at least 0 s");
+  }
+  // At most one sample per period is taken, each kept `latency`: rate x latency in flight, one
+  // more for the schedule's slack and one for rounding.
+  const double in_flight = std::ceil(config.rate * config.latency) + 2.0;
+  if (in_flight > kMaxInFlight) {
+    throw std::invalid_argument(
+        "load cells: rate x latency would keep more than 10^6 samples "
+        "in flight");
+  }
+  for (auto& pending : pending_) pending.resize(static_cast<std::size_t>(in_flight));
+}
+
+int LoadCells::checked(int sensor) {
+  if (sensor < 0 || sensor > 1) {
+    throw std::out_of_range("load cell " + std::to_string(sensor) + ": 0 (left) or 1 (right)");
+  }
+  return sensor;
+}
 
 void LoadCells::update(double time, double slack, const std::array<double, 2>& forces) {
+  if (!std::isfinite(time) || time < last_time_) {
+    throw std::invalid_argument("load cells: time must be finite and never go backwards");
+  }
+  if (!std::isfinite(forces[0]) || !std::isfinite(forces[1])) {
+    throw std::invalid_argument("load cells: the true forces must be finite");
+  }
+  last_time_ = time;
   const auto& l = config_;
   if (time + slack >= next_sample_) {
     next_sample_ += 1.0 / l.rate;
     for (int f = 0; f < 2; ++f) {
       double value = forces[f] + l.bias_error[f] + l.noise_std[f] * normal_(rng_);
       if (l.quantum > 0) value = std::round(value / l.quantum) * l.quantum;
-      if (pending_count_[f] < static_cast<int>(pending_[f].size())) {
-        pending_[f][pending_count_[f]++] = {time + l.latency, {value, time}};
+      // Sized from rate x latency: full only if a sample came due twice in one period.
+      if (pending_count_[f] == static_cast<int>(pending_[f].size())) {
+        throw std::logic_error("load cells: more samples in flight than rate x latency allows");
       }
+      pending_[f][pending_count_[f]++] = {time + l.latency, {value, time}};
     }
   }
   for (int f = 0; f < 2; ++f) {
@@ -49,6 +123,18 @@ void LoadCells::deliver(int sensor, const TactileSample& sample) {
     case LoadCellFault::kBias:
       out = {sample.force + fault_value_[sensor], sample.stamp};
       return;
+    case LoadCellFault::kStampInfinite:
+      out = {sample.force, std::numeric_limits<double>::infinity()};
+      return;
+    case LoadCellFault::kStampFuture:
+      out = {sample.force, sample.stamp + fault_value_[sensor]};
+      return;
+    case LoadCellFault::kStampRepeated:
+      out.force = sample.force;  // the stamp the fault found stays
+      return;
+    case LoadCellFault::kStampBackwards:
+      out = {sample.force, sample.stamp - fault_value_[sensor]};
+      return;
     case LoadCellFault::kNone:
       out = sample;
       return;
@@ -56,14 +142,24 @@ void LoadCells::deliver(int sensor, const TactileSample& sample) {
 }
 
 void LoadCells::setFault(int sensor, LoadCellFault fault, double value) {
-  if (sensor < 0 || sensor > 1) {
-    throw std::out_of_range("load cell " + std::to_string(sensor) + ": 0 (left) or 1 (right)");
-  }
+  checked(sensor);
+  checkFault(fault, value);
+  const bool offset =
+      fault == LoadCellFault::kStampFuture || fault == LoadCellFault::kStampBackwards;
+  fault_[sensor] = fault;
+  fault_value_[sensor] = fault == LoadCellFault::kBias || offset ? value : 0.0;
+}
+
+void LoadCells::checkFault(LoadCellFault fault, double value) {
   if (fault == LoadCellFault::kBias && !std::isfinite(value)) {
     throw std::invalid_argument("load cell bias fault: a finite value in N expected");
   }
-  fault_[sensor] = fault;
-  fault_value_[sensor] = fault == LoadCellFault::kBias ? value : 0.0;
+  const bool offset =
+      fault == LoadCellFault::kStampFuture || fault == LoadCellFault::kStampBackwards;
+  if (offset && !(std::isfinite(value) && value > 0.0)) {
+    throw std::invalid_argument(std::string("load cell ") + toString(fault) +
+                                " fault: a finite offset above 0 s expected");
+  }
 }
 
 }  // namespace tactile_grasp_controller::core

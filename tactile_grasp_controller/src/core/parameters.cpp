@@ -80,6 +80,22 @@ std::vector<ParameterError> validateGoalForce(const SensorParameters& sensor, do
   return errors;
 }
 
+std::vector<ParameterError> validateTuningChange(GraspParameters in_force,
+                                                 const ForceControlTuning& tuning) {
+  in_force.tuning = tuning;
+  return validate(in_force);
+}
+
+std::vector<ParameterError> validateGoalChange(GraspParameters in_force, std::size_t sensor,
+                                               double goal) {
+  if (sensor >= in_force.sensors.size()) {
+    return {{"sensor", "index " + std::to_string(sensor) + ": the controller has " +
+                           std::to_string(in_force.sensors.size()) + " sensors"}};
+  }
+  in_force.sensors[sensor].goal_force = goal;
+  return validate(in_force);
+}
+
 std::vector<ParameterError> validate(const GraspParameters& p) {
   std::vector<ParameterError> errors = validate(p.tuning);
   Checker check(errors);

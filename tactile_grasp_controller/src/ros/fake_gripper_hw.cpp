@@ -1,5 +1,7 @@
 #include "tactile_grasp_controller/ros/fake_gripper_hw.h"
 
+#include <cmath>
+
 namespace tactile_grasp_controller::ros_glue {
 
 FakeGripperHW::FakeGripperHW(const core::PlantConfig& config, double q0, double clock_origin)
@@ -11,7 +13,7 @@ FakeGripperHW::FakeGripperHW(const core::PlantConfig& config, double q0, double 
                                                &effort_[f]);
     state_interface_.registerHandle(state);
     position_interface_.registerHandle(hardware_interface::JointHandle(state, &command_[f]));
-    command_[f] = q0;
+    command_[f] = held_command_[f] = q0;
     tactile_interface_.registerHandle(
         TactileSensorHandle(kSensorNames[f], &tactile_force_[f], &tactile_stamp_[f]));
   }
@@ -33,7 +35,15 @@ void FakeGripperHW::read() {
   }
 }
 
-void FakeGripperHW::write(double period) { plant_->step(period, command_[0], command_[1]); }
+void FakeGripperHW::write(double period) {
+  // A servo does not move to a command that is not a number: it holds the last valid one, as
+  // it holds through a period it cannot use.
+  for (int f = 0; f < 2; ++f) {
+    if (std::isfinite(command_[f])) held_command_[f] = command_[f];
+  }
+  if (!(period > 0.0) || period > core::GripperPlant::kMaxStep) return;
+  plant_->step(period, held_command_[0], held_command_[1]);
+}
 
 void FakeGripperHW::placeObject(const core::ObjectConfig& object, bool present,
                                 double clock_origin) {
@@ -53,7 +63,7 @@ void FakeGripperHW::placeObject(const core::ObjectConfig& object, bool present,
 void FakeGripperHW::setFault(int sensor, SensorFault fault, double bias) {
   plant_->setSensorFault(sensor, fault, bias);  // throws on a bad sensor or bias
   fault_[sensor] = fault;
-  fault_value_[sensor] = fault == SensorFault::kBias ? bias : 0.0;
+  fault_value_[sensor] = bias;  // a bias (N) or a stamp offset (s); unused by the others
 }
 
 }  // namespace tactile_grasp_controller::ros_glue

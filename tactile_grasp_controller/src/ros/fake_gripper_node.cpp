@@ -119,17 +119,12 @@ int main(int argc, char** argv) {
   auto fault = [&](InjectSensorFault::Request& req, InjectSensorFault::Response& res) {
     const int s = sensorIndex(req.sensor);
     SensorFault kind;
-    if (req.kind == "none")
-      kind = SensorFault::kNone;
-    else if (req.kind == "stale")
-      kind = SensorFault::kStale;
-    else if (req.kind == "nan")
-      kind = SensorFault::kNan;
-    else if (req.kind == "bias")
-      kind = SensorFault::kBias;
-    else {
+    try {
+      kind = core::parseLoadCellFault(req.kind);
+      core::LoadCells::checkFault(kind, req.value);  // the loop must not meet a bad value
+    } catch (const std::invalid_argument& e) {
       res.success = false;
-      res.message = "kind must be none, stale, nan or bias";
+      res.message = e.what();
       return true;
     }
     if (s < 0) {

@@ -40,13 +40,7 @@ void TactileGraspController::advertiseServices(ros::NodeHandle& controller_nh) {
 
 bool TactileGraspController::applyTuning(const core::ForceControlTuning& tuning,
                                          std::string& message) {
-  auto errors = core::validate(tuning);
-  for (const auto& sensor : parameters_.sensors) {
-    if (!(tuning.noise_threshold < sensor.goal_force)) {
-      errors.push_back(
-          {"noise_threshold", "must be below the goal force of '" + sensor.name + "'"});
-    }
-  }
+  const auto errors = core::validateTuningChange(parameters_, tuning);
   if (!errors.empty()) {
     message = joinErrors(errors);
     return false;
@@ -94,17 +88,7 @@ void TactileGraspController::reconfigure(TactileGraspConfig& config, std::uint32
   const bool new_target = config.target_force != reconfigure_target_;
   if (ok && new_target) {
     // One target for every sensor; per-sensor targets come from the service.
-    for (std::size_t s = 0; s < parameters_.sensors.size(); ++s) {
-      auto errors = core::validateGoalForce(parameters_.sensors[s], config.target_force);
-      if (!(config.target_force > tuning.noise_threshold)) {
-        errors.push_back({"target_force", "must be above noise_threshold"});
-      }
-      if (!errors.empty()) {
-        ok = false;
-        message = joinErrors(errors);
-      }
-      goals[s] = config.target_force;
-    }
+    for (std::size_t s = 0; s < parameters_.sensors.size(); ++s) goals[s] = config.target_force;
   }
   if (ok) {
     const auto saved = parameters_.sensors;
@@ -157,14 +141,11 @@ bool TactileGraspController::setTargetForce(SetTargetForce::Request& req,
     }
   }
   if (errors.empty()) {
-    for (std::size_t s = 0; s < parameters_.sensors.size(); ++s) {
-      auto e = core::validateGoalForce(parameters_.sensors[s], goals[s]);
-      if (!(goals[s] > parameters_.tuning.noise_threshold)) {
-        e.push_back({"sensors[" + parameters_.sensors[s].name + "].goal_force",
-                     "must be above noise_threshold"});
-      }
-      errors.insert(errors.end(), e.begin(), e.end());
-    }
+    // The one validation, the YAML's, of the parameters with the new goals.
+    auto in_force = parameters_;
+    for (std::size_t s = 0; s < in_force.sensors.size(); ++s)
+      in_force.sensors[s].goal_force = goals[s];
+    errors = core::validate(in_force);
   }
   res.success = errors.empty();
   if (!res.success) {

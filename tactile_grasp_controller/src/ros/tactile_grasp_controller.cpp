@@ -158,7 +158,7 @@ void TactileGraspController::beginCommand(double now) {
     const double q = this->current_state_.position[j];
     q_(j) = std::isfinite(q) ? q : sent_(j);
   }
-  core_->start(now, q_);
+  core_->start(now, q_, sent_);  // continues from what was last sent: no step at a preemption
   // The end of the whole trajectory JTC installed (every joint), handed over with it.
   trajectory_end_ = command_end_.load(std::memory_order_relaxed);
 }

@@ -110,6 +110,8 @@ struct GraspStatus {
   double frame_error = 0.0;
   std::uint32_t events = 0;  // GraspEvent bits of this cycle
   bool joint_state_invalid = false;
+  // now or dt not usable (not finite, dt not positive): every joint held where it was commanded
+  bool time_invalid = false;
 };
 
 // The detector configuration of every sensor (the CUSUM designed from the parameters).
@@ -129,8 +131,12 @@ class GraspController {
   // from the URDF (KinematicsError).
   GraspController(const GraspParameters& parameters, const std::string& urdf_xml);
 
-  // Real-time. Begins a grasp: every joint in phase I, detectors and integrals reset.
-  void start(double now, const Eigen::VectorXd& q_measured);
+  // Real-time. Begins a grasp: every joint in phase I, detectors and integrals reset. The
+  // grasp continues from q_command, the command last sent to the joints (a preempting goal
+  // starts where the last one left the fingers, so its first cycle is bounded against it);
+  // without one (or where it is not finite), from q_measured.
+  void start(double now, const Eigen::VectorXd& q_measured, const Eigen::VectorXd& q_command);
+  void start(double now, const Eigen::VectorXd& q_measured) { start(now, q_measured, q_measured); }
 
   // Real-time. Between grasps: keeps every sensor's freshness (arrivals, rejections) current
   // without commanding anything, so that a grasp starts with the sensors' true state.
@@ -142,8 +148,8 @@ class GraspController {
                                 const Eigen::VectorXd& q_trajectory,
                                 const std::vector<TactileSample>& samples);
 
-  // Real-time setters (values validated by the caller with validate()/validateGoalForce();
-  // goals are clamped to [0, max_force] regardless).
+  // Real-time setters (values validated by the caller with validateTuningChange() and
+  // validateGoalChange() against inForce(); goals are clamped to [0, max_force] regardless).
   void setTuning(const ForceControlTuning& tuning);
   void setGoalForce(std::size_t sensor, double goal);
 
@@ -153,6 +159,9 @@ class GraspController {
   const Eigen::VectorXd& command() const { return command_; }
   const GraspParameters& parameters() const { return parameters_; }
   const ForceControlTuning& tuning() const { return tuning_; }
+  // The configured parameters with the tuning and goals set since: what a run-time change is
+  // validated against. Not real-time (a copy).
+  GraspParameters inForce() const;
   const SensorKinematics& kinematics() const { return kinematics_; }
 
  private:
@@ -165,6 +174,7 @@ class GraspController {
   void applyEnvelope(double dt, const Eigen::VectorXd& q_trajectory);
   void updateOutcome(double dt);
   bool windsUp(std::size_t sensor) const;
+  double closingDirection(std::size_t joint) const;
   void refreshJointPhases();
   void recordFirstContacts();
   void recordHistory(double now);
@@ -219,8 +229,13 @@ class GraspController {
   std::array<Contact, ForceClosureSolver::kMaxContacts> contacts_{};
 
   // Per joint.
+  // rejoining_: 0 on its trajectory, 1 back to it at rejoin_speed (after contact),
+  // kCatchingUp within max_delta_q per cycle (after a freeze).
+  static constexpr std::uint8_t kCatchingUp = 2;
   std::vector<std::uint8_t> active_joint_, rejoining_;
   std::vector<std::int8_t> clamp_direction_;  // +1 / -1: a bound cut the command up / down
+  // Per joint, this cycle: the overloaded sensor's J.n (0: none) and the back-off's step.
+  Eigen::VectorXd overload_along_, overload_shift_;
   // Where each joint was when the grasp's first contact on one of its chains was detected,
   // and how far that sensor moves along its normal per unit of the joint (0: not recorded).
   Eigen::VectorXd first_contact_q_, first_contact_along_;

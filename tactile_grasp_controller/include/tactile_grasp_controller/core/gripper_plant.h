@@ -59,18 +59,23 @@ class GripperPlant {
  public:
   GripperPlant(const PlantConfig& config, double q0_left, double q0_right);
 
-  // Advance by dt holding the commands (m, joint positions).
+  // Advance by dt holding the commands (m, joint positions). Throws std::invalid_argument for
+  // a dt that is not finite, not positive or above kMaxStep (bounded work per call: call it
+  // again), or a command that is not finite; the plant is then unchanged.
   void step(double dt, double command_left, double command_right);
+  static constexpr double kMaxStep = 10.0;  // s
 
   // External force on the object along +y (N), e.g. a person pushing it; held until changed.
-  void setExternalForce(double force) { external_force_ = force; }
+  // Throws std::invalid_argument for a force that is not finite.
+  void setExternalForce(double force);
 
+  // Every finger index is checked: std::out_of_range names 0 (left) and 1 (right).
   double time() const { return time_; }
-  double position(int finger) const { return fingers_[finger].q; }
-  double velocity(int finger) const { return fingers_[finger].v; }
-  double effort(int finger) const { return servos_[finger].lastEffort(); }        // N, servo
-  double effortLimit(int finger) const { return servos_[finger].effortLimit(); }  // N
-  double contactForce(int finger) const { return contact_force_[finger]; }        // N, true
+  double position(int finger) const { return fingers_[checked(finger)].q; }
+  double velocity(int finger) const { return fingers_[checked(finger)].v; }
+  double effort(int finger) const { return servos_[checked(finger)].lastEffort(); }  // N, servo
+  double effortLimit(int finger) const { return servos_[checked(finger)].effortLimit(); }  // N
+  double contactForce(int finger) const { return contact_force_[checked(finger)]; }  // N, true
   const TactileSample& sample(int finger) const { return load_cells_.sample(finger); }
   // A fault of the load cell's chain (LoadCells::setFault, same errors).
   void setSensorFault(int finger, LoadCellFault fault, double value = 0.0) {
@@ -88,6 +93,7 @@ class GripperPlant {
     double q = 0.0, v = 0.0;
   };
 
+  static int checked(int finger);
   void physicsStep(double h, const std::array<double, 2>& command);
 
   PlantConfig config_;

@@ -5,7 +5,10 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "tactile_grasp_controller/core/contact_detector.h"
 
@@ -24,23 +27,51 @@ struct LoadCellConfig {
 // What a broken sensor chain does to a cell's published samples, from the next sample on:
 // kStale publishes nothing (the last value and stamp stay: a dropout, an unplugged cable),
 // kStuck keeps the last value with new stamps (a frozen ADC), kNan publishes NaN, kBias adds
-// `value` N (a zero jump).
-enum class LoadCellFault { kNone, kStale, kStuck, kNan, kBias };
+// `value` N (a zero jump). The stamp faults of a driver's clock, each with the true value:
+// kStampInfinite stamps +inf, kStampFuture stamps `value` s ahead (a clock jump), kStampRepeated
+// keeps the stamp the fault found, kStampBackwards stamps `value` s behind.
+enum class LoadCellFault {
+  kNone,
+  kStale,
+  kStuck,
+  kNan,
+  kBias,
+  kStampInfinite,
+  kStampFuture,
+  kStampRepeated,
+  kStampBackwards
+};
+
+// "none", "stale", "stuck", "nan", "bias", "stamp_infinite", "stamp_future", "stamp_repeated",
+// "stamp_backwards"; parse throws std::invalid_argument listing them.
+const char* toString(LoadCellFault fault);
+LoadCellFault parseLoadCellFault(const std::string& name);
 
 class LoadCells {
  public:
+  // The queue of samples in flight is sized from rate x latency here, so none is ever dropped.
+  // Throws std::invalid_argument for a rate or latency that is not finite and positive (rate)
+  // or non-negative (latency), or that would keep more than kMaxInFlight samples in flight.
   LoadCells(const LoadCellConfig& config, std::uint32_t seed);
+  static constexpr double kMaxInFlight = 1e6;
 
   // At `time` (s), with the true normal forces (N): takes a sample when one is due (within
   // `slack` s of its schedule, half a physics step) and publishes those whose latency passed.
+  // Throws std::invalid_argument for a time that is not finite or goes backwards, or a force
+  // that is not finite (a plant's bug, not a sensor fault: faults are injected with setFault).
   void update(double time, double slack, const std::array<double, 2>& forces);
 
-  const TactileSample& sample(int sensor) const { return published_[sensor]; }
+  // Throws std::out_of_range for a sensor other than 0 or 1.
+  const TactileSample& sample(int sensor) const { return published_[checked(sensor)]; }
+  std::size_t capacity() const { return pending_[0].size(); }  // samples in flight per cell
 
   // Throws std::out_of_range for a sensor other than 0 or 1, std::invalid_argument for a
-  // non-finite bias.
+  // value that is not finite (a bias, N) or not positive (a stamp offset, s).
   void setFault(int sensor, LoadCellFault fault, double value = 0.0);
-  LoadCellFault fault(int sensor) const { return fault_.at(sensor); }
+  // setFault's check of the value, for a caller that validates before it hands the fault over.
+  static void checkFault(LoadCellFault fault, double value);
+  LoadCellFault fault(int sensor) const { return fault_[checked(sensor)]; }
+  static int checked(int sensor);
 
  private:
   struct Pending {
@@ -51,7 +82,8 @@ class LoadCells {
   LoadCellConfig config_;
   double next_sample_ = 0.0;
   std::array<TactileSample, 2> published_{};
-  std::array<std::array<Pending, 64>, 2> pending_{};
+  double last_time_ = -std::numeric_limits<double>::infinity();
+  std::array<std::vector<Pending>, 2> pending_{};
   std::array<int, 2> pending_count_{0, 0};
   std::array<LoadCellFault, 2> fault_{LoadCellFault::kNone, LoadCellFault::kNone};
   std::array<double, 2> fault_value_{0.0, 0.0};

@@ -168,6 +168,15 @@ std::vector<ParameterError> validate(const GraspParameters& parameters);
 // (services) and clamped in the controller (never a larger force).
 std::vector<ParameterError> validateGoalForce(const SensorParameters& sensor, double goal);
 
+// A run-time change judged exactly as the YAML is: validate() of the parameters in force with
+// the change made. The services, dynamic_reconfigure and the bindings all use these, so that no
+// setter accepts what the YAML would refuse (f_theta at or below the release threshold, above a
+// max_force or a goal; a goal at or below f_theta). Not real-time: they copy the parameters.
+std::vector<ParameterError> validateTuningChange(GraspParameters in_force,
+                                                 const ForceControlTuning& tuning);
+std::vector<ParameterError> validateGoalChange(GraspParameters in_force, std::size_t sensor,
+                                               double goal);
+
 // Throws InvalidParameters when validate() finds anything.
 void checkParameters(const GraspParameters& parameters);
 

@@ -57,6 +57,7 @@ class FakeGripperHW : public hardware_interface::RobotHW {
   hardware_interface::PositionJointInterface position_interface_;
   TactileSensorInterface tactile_interface_;
   std::array<double, 2> position_{}, velocity_{}, effort_{}, command_{};
+  std::array<double, 2> held_command_{};  // the last finite command of each finger
   std::array<double, 2> tactile_force_{}, tactile_stamp_{};
   // Kept to be given to a new plant (placeObject).
   std::array<SensorFault, 2> fault_{SensorFault::kNone, SensorFault::kNone};

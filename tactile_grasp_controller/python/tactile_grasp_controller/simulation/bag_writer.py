@@ -27,6 +27,13 @@ STATE_PERIOD = 10  # control cycles between state messages (100 Hz)
 EPOCH = 1_700_000_000  # s, bag time of t = 0; fixed so that the same run gives the same bag
 
 
+def _header_stamp(stamps, t: float) -> float:
+    """The newer of the sensors' stamps; a ROS time cannot be infinite (an injected stamp
+    fault): the finite one, else the cycle's time."""
+    finite = stamps[np.isfinite(stamps)]
+    return float(finite.max()) if finite.size else float(t)
+
+
 def _stamp(store, t: float):
     ns = round((EPOCH + t) * 1e9)
     return store.types["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9)
@@ -106,7 +113,7 @@ def write_bag(run: GraspRun, path: Path) -> Path:
                     TOPIC_TACTILE,
                     t,
                     types[messages.own_type("TactileForces")](
-                        header=_header(store, float(stamps.max()), topics.seq[TOPIC_TACTILE]),
+                        header=_header(store, _header_stamp(stamps, t), topics.seq[TOPIC_TACTILE]),
                         names=SENSOR_NAMES,
                         forces=run.measured_force[i].astype(np.float64),
                     ),

@@ -14,14 +14,22 @@ from tactile_grasp_controller.simulation.authors_controller import (
     AuthorsParameters,
 )
 from tactile_grasp_controller.simulation.objects import SHAPES, ObjectSpec
+from tactile_grasp_controller.simulation.run_time_events import RunTimeEvents, check_events
 
 CONTROL_DT = 0.001  # s, the 1 kHz loop of ros_control
 # The load-cell faults a setup can inject (sensor_faults), the shared pipeline's.
 SENSOR_FAULTS = {
-    "stale": _core.LoadCellFault.STALE,
-    "stuck": _core.LoadCellFault.STUCK,
-    "nan": _core.LoadCellFault.NAN,
-    "bias": _core.LoadCellFault.BIAS,
+    name: _core.parse_load_cell_fault(name)
+    for name in (
+        "stale",
+        "stuck",
+        "nan",
+        "bias",
+        "stamp_infinite",
+        "stamp_future",
+        "stamp_repeated",
+        "stamp_backwards",
+    )
 }
 # The open-loop baseline (plain JTC), the authors' logic, this package's core in the paper's
 # configuration and in its own (config/tiago_gripper.yaml): the order of every table's columns.
@@ -71,9 +79,13 @@ class GraspSetup:
     # {"contact_detection": _core.ContactDetection.THRESHOLD}
     parameters: dict = field(default_factory=dict)
     goal_schedule: list[tuple[float, float]] = field(default_factory=list)  # (time, goal)
+    # Run-time events (run_time_events.py): goal and tuning changes, preemption, cancel,
+    # release, joint states that are not numbers.
+    events: list[tuple] = field(default_factory=list)
+    max_force: float | None = None  # N, every sensor's; None: the configuration's
     disturbances: list[tuple[float, float, float]] = field(default_factory=list)  # (t0, t1, N)
     # Load-cell faults: (t0, t1, sensor 0 left | 1 right, kind of SENSOR_FAULTS, value: N of a
-    # bias), active in [t0, t1).
+    # bias, s of a stamp_future or stamp_backwards offset), active in [t0, t1).
     sensor_faults: list[tuple[float, float, int, str, float]] = field(default_factory=list)
     plant: _core.PlantConfig | None = None  # None: defaults with the object and seed
     plant_kind: str = "line"  # "line" or "mujoco"
@@ -94,6 +106,9 @@ class GraspSetup:
         for name in ("duration", "close_time"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0 s")
+        check_events(self.events)
+        if self.events and self.controller not in CORE_CONTROLLERS:
+            raise ValueError("events need one of the core's controllers (paper, tactile)")
         for i, fault in enumerate(self.sensor_faults):
             if len(fault) != 5:
                 raise ValueError(f"sensor_faults[{i}]: (t0, t1, sensor, kind, value)")
@@ -107,6 +122,10 @@ class GraspSetup:
                 raise ValueError(f"sensor_faults[{i}]: kind {kind!r}, one of {list(SENSOR_FAULTS)}")
             if not (np.isfinite(value) and 0 <= t0 < t1):
                 raise ValueError(f"sensor_faults[{i}]: 0 <= t0 < t1 and a finite value")
+            try:
+                _core.LoadCells.check_fault(SENSOR_FAULTS[kind], value)
+            except ValueError as error:
+                raise ValueError(f"sensor_faults[{i}]: {error}") from None
         if self.plant_kind == "line" and (self.offset_across != 0 or self.yaw != 0):
             raise ValueError(
                 "offset_across and yaw need the MuJoCo plant (the 1-D plant has one axis)"
@@ -242,6 +261,8 @@ def make_parameters(setup: GraspSetup) -> _core.GraspParameters:
     sensors = parameters.sensors
     for sensor in sensors:
         sensor.goal_force = setup.goal_force
+        if setup.max_force is not None:
+            sensor.max_force = setup.max_force
     parameters.sensors = sensors
     errors = _core.validate(parameters)
     if errors:
@@ -305,8 +326,10 @@ def _active_fault(faults, sensor: int, t: float) -> tuple[str, float]:
     return active
 
 
-def run_grasp(setup: GraspSetup) -> GraspRun:
-    """Runs the grasp; deterministic for a given setup (seeded noise, synthetic time)."""
+def run_grasp(setup: GraspSetup, monitor=None) -> GraspRun:
+    """Runs the grasp; deterministic for a given setup (seeded noise, synthetic time).
+    `monitor` (an invariants.InvariantMonitor, the core's controllers only) checks every
+    cycle."""
     setup.validate()
     plant = make_plant(setup)
     tactile = setup.controller in CORE_CONTROLLERS
@@ -363,11 +386,14 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
     time = np.arange(n) * CONTROL_DT
     current_goal = setup.goal_force
     faults = [("none", 0.0), ("none", 0.0)]
+    scheduled = RunTimeEvents(setup, trajectory_at, monitor) if setup.events else None
+    cmd = [setup.q_open, setup.q_open]
 
     for i in range(n):
         t = time[i]
         q = [plant.position(0), plant.position(1)]
         traj = trajectory_at(t, setup)
+        trajectory = [traj, traj]
         push = sum(f for t0, t1, f in setup.disturbances if t0 <= t < t1)
         plant.set_external_force(push)
         for f in range(2):
@@ -379,14 +405,23 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
         if lifting:
             plant.set_lift(lift_at(t + CONTROL_DT, setup))  # where it is at the cycle's end
         samples = [plant.sample(0), plant.sample(1)]
+        status = None
         if controller is not None:
             goal = _value_at(setup.goal_schedule, t, setup.goal_force)
             if goal != current_goal:
                 controller.set_goal_force(0, goal)
                 controller.set_goal_force(1, goal)
                 current_goal = goal
-            cmd = controller.update(t, CONTROL_DT, q, [traj, traj], samples)
-            status = controller.status
+            if scheduled is not None:
+                scheduled.apply(t, controller, q, cmd)
+                trajectory = scheduled.trajectory(t)
+            if scheduled is not None and scheduled.bypassed:
+                cmd = trajectory if scheduled.released else list(cmd)
+            else:
+                seen = scheduled.joint_state(t, q) if scheduled is not None else q
+                cmd = controller.update(t, CONTROL_DT, seen, trajectory, samples)
+                status = controller.status
+        if status is not None:
             for f in range(2):
                 s = status.sensors[f]
                 j = status.joints[f]
@@ -400,6 +435,8 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
             outcome[i] = int(status.outcome)
             events[i] = status.events
             stiffness[i] = status.stiffness
+        elif controller is not None:
+            pass  # cancelled or released: the core does not command, nothing to record
         elif authors is not None:
             cmd = authors.update(CONTROL_DT, q, [traj, traj], [x.force for x in samples])
             for f in range(2):
@@ -414,11 +451,23 @@ def run_grasp(setup: GraspSetup) -> GraspRun:
             rec["goal"][i, :] = np.nan
         rec["position"][i] = q
         rec["command"][i] = cmd
-        rec["trajectory"][i] = traj
+        rec["trajectory"][i] = trajectory
         rec["measured_force"][i] = [samples[0].force, samples[1].force]
         rec["sample_stamp"][i] = [samples[0].stamp, samples[1].stamp]
         plant.step(CONTROL_DT, cmd[0], cmd[1])
         rec["force"][i] = [plant.contact_force(0), plant.contact_force(1)]
+        if monitor is not None:
+            monitor.cycle(
+                t,
+                cmd,
+                trajectory,
+                q,
+                rec["force"][i],
+                status,
+                faults,
+                [[0], [1]],
+                controlled=status is not None,
+            )
         rec["effort"][i] = [plant.effort(0), plant.effort(1)]
         object_position[i] = plant.object_position
         external[i] = push

@@ -11,6 +11,8 @@ within the servo's limit, as the 1-D plant integrates it.
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 
 from tactile_grasp_controller import _core
@@ -18,6 +20,13 @@ from tactile_grasp_controller import _core
 from .mujoco_model import FINGER_OFFSET, SceneSpec, build_model
 
 FINGERS = ("left", "right")
+MAX_STEP = _core.GripperPlant.MAX_STEP  # s, per step() call: bounded work, as the 1-D plant's
+
+
+def _finger(finger: int) -> int:
+    if finger not in (0, 1):
+        raise IndexError(f"finger {finger}: 0 (left) or 1 (right)")
+    return finger
 
 
 class MujocoGripperPlant:
@@ -56,7 +65,15 @@ class MujocoGripperPlant:
         self._lift_target = 0.0  # m, where set_lift asked the gripper to be
 
     def step(self, dt: float, command_left: float, command_right: float) -> None:
-        """Advances by dt (s) holding the commands (m, joint positions)."""
+        """Advances by dt (s) holding the commands (m, joint positions). ValueError for a dt
+        outside (0, MAX_STEP] or a command that is not finite, the plant unchanged."""
+        if not (math.isfinite(dt) and 0 < dt <= MAX_STEP):
+            raise ValueError(
+                f"plant step: dt = {dt:g} s must be in (0, {MAX_STEP:g}] s (for a longer time, "
+                "call step again)"
+            )
+        if not (math.isfinite(command_left) and math.isfinite(command_right)):
+            raise ValueError("plant step: command_left and command_right must be finite (m)")
         h = self.model.opt.timestep
         commands = (command_left, command_right)
         substeps = max(1, round(dt / h))
@@ -96,20 +113,20 @@ class MujocoGripperPlant:
             self.time += h
 
     def position(self, finger: int) -> float:
-        return float(self.data.qpos[self._joints[finger].qposadr[0]])
+        return float(self.data.qpos[self._joints[_finger(finger)].qposadr[0]])
 
     def velocity(self, finger: int) -> float:
-        return float(self.data.qvel[self._joints[finger].dofadr[0]])
+        return float(self.data.qvel[self._joints[_finger(finger)].dofadr[0]])
 
     def effort(self, finger: int) -> float:
-        return self.servos[finger].last_effort
+        return self.servos[_finger(finger)].last_effort
 
     def effort_limit(self, finger: int) -> float:
-        return self.servos[finger].effort_limit
+        return self.servos[_finger(finger)].effort_limit
 
     def contact_force(self, finger: int) -> float:
         """N, the true normal force the pad passes to its load cell: k x deflection."""
-        deflection = float(self.data.qpos[self._cells[finger].qposadr[0]])
+        deflection = float(self.data.qpos[self._cells[_finger(finger)].qposadr[0]])
         return max(0.0, self.scene.pad_stiffness * deflection)
 
     def sample(self, finger: int):
@@ -130,6 +147,8 @@ class MujocoGripperPlant:
 
     def set_external_force(self, force: float) -> None:
         """N along +y on the object's centre (a person pushing it), held until changed."""
+        if not math.isfinite(force):
+            raise ValueError("external force must be finite (N)")
         self.external_force = force
 
     @property

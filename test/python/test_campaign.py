@@ -1,0 +1,179 @@
+"""The fault-injection campaign (simulation/campaign.py): a seeded subset runs here on both
+plants with zero invariant violations; the monitor is shown to catch each kind of violation it
+names; a trial replays to the same result from its seed alone."""
+
+import math
+from types import SimpleNamespace
+
+import pytest
+from tactile_grasp_controller.simulation import campaign
+from tactile_grasp_controller.simulation.invariants import FORCE_MARGIN, InvariantMonitor, Limits
+
+from tactile_grasp_controller import cli
+
+CI_SEED = 20261215  # not the README's campaign seed: CI sees trials the figures do not
+SUBSET = {"line": 60, "mujoco": 24}
+
+
+@pytest.mark.parametrize("plant", sorted(SUBSET))
+def test_a_seeded_subset_of_the_campaign_violates_no_invariant(plant, tmp_path):
+    result = campaign.run_campaign(SUBSET[plant], CI_SEED, plant, jobs=2, bags=tmp_path)
+    found = [
+        f"{campaign.replay_command(t)}: {v.kind} {v.detail}"
+        for t in result.trials
+        for v in t.violations
+    ]
+    assert not found, "\n".join(found)
+    assert sum(t.checks for t in result.trials) == SUBSET[plant] * 6000  # every cycle checked
+    faults = result.fault_counts()
+    assert sum(faults.values()) >= SUBSET[plant]  # at least one fault per trial
+    assert len(faults) >= 8  # most kinds drawn
+    assert not list(tmp_path.iterdir())  # nothing violated, nothing saved
+
+
+def test_a_trial_replays_from_its_seed_alone():
+    first = campaign.run_trial(CI_SEED, 3, "line")
+    again = campaign.run_trial(CI_SEED, 3, "line")
+    assert first.draw == again.draw
+    assert first.peak_force == again.peak_force
+    assert first.outcome == again.outcome
+
+
+def test_the_command_line_replays_a_trial_with_its_bag(tmp_path, capsys):
+    code = cli.main(
+        ["campaign", "--plant", "line", "--seed", "5", "--replay", "2", "--out", str(tmp_path)]
+    )
+    assert code == 0
+    bag = tmp_path / "violations" / "line_seed5_trial2.bag"
+    assert bag.exists() and (tmp_path / "violations" / "line_seed5_trial2.json").exists()
+    assert "line_seed5_trial2" in capsys.readouterr().out
+
+
+def test_the_command_line_writes_the_report(tmp_path, capsys):
+    code = cli.main(
+        ["campaign", "--plant", "line", "--trials", "4", "--jobs", "1", "--out", str(tmp_path)]
+    )
+    report = (tmp_path / "report.md").read_text()
+    assert code == 0
+    assert "| trials | 4 |" in report
+    assert "violations: force | **0**" in report
+    assert "0 invariant violations" in capsys.readouterr().out
+
+
+def limits(**kw):
+    values = dict(
+        max_force=5.0,
+        max_delta_q=5e-5,
+        rejoin_speed=0.01,
+        dt=0.001,
+        detection_delay=0.12,
+        settle_timeout=1.0,
+        finish=True,
+    )
+    values.update(kw)
+    return Limits(**values)
+
+
+def sensor(stale=False, invalid=False):
+    return SimpleNamespace(stale=stale, invalid=invalid)
+
+
+def status(outcome=0, force_control_time=0.0, stale=(False, False)):
+    return SimpleNamespace(
+        outcome=outcome,
+        force_control_time=force_control_time,
+        sensors=[sensor(stale=s) for s in stale],
+    )
+
+
+NONE = [("none", 0.0), ("none", 0.0)]
+
+
+def cycle(
+    monitor, t, command, trajectory=(0.02, 0.02), force=(1.0, 1.0), s=None, faults=NONE, q=(0, 0)
+):
+    monitor.cycle(t, list(command), list(trajectory), list(q), list(force), s or status(),
+                  faults, [[0], [1]], controlled=True)  # fmt: skip
+
+
+def kinds(monitor):
+    return {v.kind for v in monitor.violations}
+
+
+def test_the_monitor_catches_a_force_above_max_force_and_a_non_finite_command():
+    m = InvariantMonitor(limits())
+    cycle(m, 0.0, (0.02, 0.02), force=(5.0 + FORCE_MARGIN - 0.01, 1.0))
+    assert not m.violations
+    cycle(m, 0.001, (0.02, math.nan), force=(5.0 + FORCE_MARGIN + 0.01, 1.0))
+    assert kinds(m) == {"force", "non_finite_command"}
+
+
+def test_the_monitor_allows_a_hidden_bias_only_while_it_lasts():
+    m = InvariantMonitor(limits(latency=0.01, rate=100.0))
+    biased = [("bias", -2.0), ("none", 0.0)]
+    cycle(m, 0.0, (0.02, 0.02), force=(7.0, 1.0), faults=biased)  # 5 + 0.5 + 2 N allowed
+    assert not m.violations
+    cycle(m, 0.2, (0.02, 0.02), force=(7.0, 1.0))  # long after: the truth has arrived
+    assert kinds(m) == {"force"}
+
+
+def test_the_monitor_catches_a_closing_step_but_not_an_opening_one():
+    m = InvariantMonitor(limits())
+    cycle(m, 0.0, (0.020, 0.020))
+    cycle(m, 0.001, (0.025, 0.020))  # opening 5 mm: the safe direction
+    cycle(m, 0.002, (0.025 - 4e-5, 0.020 - 4e-5))  # within max_delta_q
+    assert not m.violations
+    cycle(m, 0.003, (0.024, 0.020), q=(0.024, 0.020))  # stopped where the finger is
+    assert not m.violations
+    cycle(m, 0.004, (0.023, 0.020), q=(0.024, 0.020))  # closing 1 mm beyond it in a cycle
+    assert kinds(m) == {"command_step"}
+
+
+def test_the_monitor_catches_motion_with_a_faulty_sensor_and_an_unreported_fault():
+    m = InvariantMonitor(limits())
+    faulty = status(stale=(True, False))
+    cycle(m, 0.0, (0.02, 0.02), s=faulty)
+    cycle(m, 0.001, (0.02 - 1e-6, 0.02), s=faulty)  # the stale sensor's joint closes
+    assert kinds(m) == {"motion_while_faulty"}
+    m = InvariantMonitor(limits())
+    dropout = [("stale", 0.0), ("none", 0.0)]
+    cycle(m, 0.0, (0.02, 0.02), faults=dropout)
+    cycle(m, 0.1, (0.02, 0.02), faults=dropout)  # within the detection delay
+    assert not m.violations
+    cycle(m, 0.2, (0.02, 0.02), faults=dropout)  # not reported stale after 0.2 s
+    assert kinds(m) == {"fault_not_detected"}
+
+
+def test_the_monitor_catches_a_finish_goal_that_does_not_end():
+    m = InvariantMonitor(limits())
+    cycle(m, 0.0, (0.02, 0.02), s=status(force_control_time=0.9))
+    assert not m.violations
+    cycle(m, 0.001, (0.02, 0.02), s=status(force_control_time=1.1))
+    assert kinds(m) == {"goal_not_ended"}
+
+
+def test_the_monitor_judges_run_time_changes_against_the_yaml():
+    m = InvariantMonitor(limits())
+    m.change(0.0, "kp=-1", "kp: -1 is out of range", expected_refusal=True)
+    assert not m.violations
+    m.change(0.0, "kp=-1", None, expected_refusal=True)
+    m.change(0.0, "ki=2", "ki: refused", expected_refusal=False)
+    m.change(0.0, "stiffness=0", "something went wrong", expected_refusal=True)
+    assert [v.kind for v in m.violations] == [
+        "accepted_invalid",
+        "accepted_invalid",
+        "refused_without_field",
+    ]
+
+
+# The campaign's first findings (seed 1, the 1-D plant), each fixed in the core, replayed:
+# a finger jumped to where its trajectory had gone once a dropout, a +inf stamp or a NaN joint
+# state ended while closing (6.3, 33.8, 3.5 and 9.5 mm in one cycle: trials 9, 12, 30, 31); a
+# preempting goal stepped 96 um closed from the measured position (73); a dropout during a NaN
+# joint state went unreported (320); a stuck cell (281) and a late, misjudged loop (54, 168)
+# showed what the force invariant must allow for (invariants.py).
+@pytest.mark.parametrize("trial", [9, 12, 30, 31, 73, 320, 281, 54, 168])
+def test_the_campaigns_first_findings_replay_without_a_violation(trial):
+    result = campaign.run_trial(1, trial, "line")
+    assert result.outcome != "crashed"
+    assert not result.violations, result.violations
