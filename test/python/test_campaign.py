@@ -171,8 +171,9 @@ def test_the_monitor_judges_run_time_changes_against_the_yaml():
 # state ended while closing (6.3, 33.8, 3.5 and 9.5 mm in one cycle: trials 9, 12, 30, 31); a
 # preempting goal stepped 96 um closed from the measured position (73); a dropout during a NaN
 # joint state went unreported (320); a stuck cell (281) and a late, misjudged loop (54, 168)
-# showed what the force invariant must allow for (invariants.py).
-@pytest.mark.parametrize("trial", [9, 12, 30, 31, 73, 320, 281, 54, 168])
+# showed what the force invariant must allow for (invariants.py); a finger held by an overload
+# elsewhere jumped to its trajectory once it ended (164, 346, 501, 677).
+@pytest.mark.parametrize("trial", [9, 12, 30, 31, 73, 320, 281, 54, 168, 164, 346, 501, 677])
 def test_the_campaigns_first_findings_replay_without_a_violation(trial):
     result = campaign.run_trial(1, trial, "line")
     assert result.outcome != "crashed"

@@ -836,8 +836,12 @@ void GraspController::applyEnvelope(double dt, const Eigen::VectorXd& q_trajecto
   bool any_overload = false;
   for (const auto& sensor : status_.sensors) any_overload = any_overload || sensor.overload;
   for (std::size_t j = 0; any_overload && j < nj; ++j) {
-    if (closingDirection(j) * (command_(j) - last_command_(j)) > 0.0)
-      command_(j) = last_command_(j);
+    if (closingDirection(j) * (command_(j) - last_command_(j)) <= 0.0) continue;
+    command_(j) = last_command_(j);
+    // Held off its trajectory: afterwards it catches up, never in one step.
+    if (status_.joints[j].phase == Phase::kTrajectory && !rejoining_[j]) {
+      rejoining_[j] = kCatchingUp;
+    }
   }
   for (std::size_t j = 0; j < nj; ++j) status_.joints[j].command = command_(j);
 }
