@@ -347,11 +347,18 @@ TEST(GraspController, APreemptingGoalContinuesFromTheCommandLastSent) {
   const Eigen::VectorXd sent = Eigen::VectorXd::Constant(2, 0.0301);
   controller.start(0.01, q, sent);
   EXPECT_EQ(controller.command(), sent);
-  // Without a command (or with one that is not a number) it starts from the measurement.
+  // Where the command is not a number, from the measurement; where neither is, from the last
+  // command; always within the joint limits.
   Eigen::VectorXd nan = sent;
   nan(0) = std::numeric_limits<double>::quiet_NaN();
   controller.start(0.02, q, nan);
-  EXPECT_EQ(controller.command(), q);
+  EXPECT_DOUBLE_EQ(controller.command()(0), 0.03);
+  EXPECT_DOUBLE_EQ(controller.command()(1), 0.0301);
+  Eigen::VectorXd none = Eigen::VectorXd::Constant(2, std::numeric_limits<double>::quiet_NaN());
+  controller.start(0.03, none, none);
+  EXPECT_DOUBLE_EQ(controller.command()(0), 0.03);
+  controller.start(0.04, q, Eigen::VectorXd::Constant(2, 1.0e6));
+  EXPECT_DOUBLE_EQ(controller.command()(0), 0.045);  // the URDF's upper limit
 }
 
 TEST(GraspController, StaleSensorFreezesItsChain) {

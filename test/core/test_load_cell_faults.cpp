@@ -143,3 +143,13 @@ TEST(LoadCells, ARateLatencyTimeOrForceTheyCannotServeIsRefused) {
   EXPECT_THROW(cells.update(0.6, 0.0, {NAN, 0.0}), std::invalid_argument);
   EXPECT_THROW(cells.sample(2), std::out_of_range);
 }
+
+TEST(LoadCells, AJumpInTimeSkipsTheSamplesItPassedOver) {
+  LoadCells cells(quiet(), 1);  // 100 Hz, 10 ms
+  cells.update(0.0, 0.0005, {1.0, 2.0});
+  cells.update(5.0, 0.0005, {1.0, 2.0});  // 5 s not simulated
+  for (int i = 1; i <= 100; ++i) cells.update(5.0 + i * 0.001, 0.0005, {1.0, 2.0});
+  EXPECT_NEAR(cells.sample(0).stamp, 5.08, 0.011);  // sampling goes on at 100 Hz from 5 s
+  EXPECT_THROW(cells.update(5.2, 0.02, {1.0, 2.0}), std::invalid_argument);  // slack > period
+  EXPECT_THROW(cells.update(5.2, NAN, {1.0, 2.0}), std::invalid_argument);
+}

@@ -230,3 +230,17 @@ def test_a_bad_stamp_never_squeezes_harder(plant, kind, value, end):
         assert np.ptp(run.command[held, 1]) > 0.0
     healed = run.time > FAULT[1] + 0.5
     assert np.abs(run.force[healed].mean(axis=0) - 2.0).max() < 0.15
+
+
+def test_a_new_grasp_never_starts_from_a_position_that_is_not_a_number():
+    c = controller()
+    with pytest.raises(ValueError, match="q_measured\\[0\\] is not finite"):
+        c.start(0.0, [NAN, 0.03])
+    with pytest.raises(ValueError, match="neither a finite q_measured nor a finite q_command"):
+        c.start(0.0, [NAN, 0.03], [NAN, 0.03])
+    c.start(0.0, [NAN, 0.03], [0.02, 0.03])  # the command last sent stands in
+    samples = [_core.TactileSample(0.0, 0.0)] * 2
+    assert c.update(0.001, 0.001, [NAN, 0.03], [0.02, 0.02], samples) == [0.02, 0.03]
+    c.start(0.01, [0.03, 0.03], [1e6, -1e6])  # a command beyond the joints: within them
+    command = c.update(0.011, 0.001, [NAN, NAN], [0.03, 0.03], samples)
+    assert command == [0.045, 0.0] and c.status.time_invalid is False

@@ -89,6 +89,13 @@ tuning = st.tuples(
     st.sampled_from(["kp", "ki", "stiffness", "noise_threshold"]),
     st.one_of(finite, anything),
 )
+start = st.tuples(
+    st.just("start"),
+    st.lists(
+        st.one_of(st.floats(min_value=0.0, max_value=0.045), anything), min_size=2, max_size=2
+    ),
+    st.lists(st.one_of(st.floats(min_value=-1.0, max_value=1.0), anything), min_size=2, max_size=2),
+)
 goal = st.tuples(
     st.just("goal"), st.integers(min_value=-1, max_value=3), st.one_of(finite, anything)
 )
@@ -99,7 +106,7 @@ def valid_clock(now, dt):
 
 
 @SETTINGS
-@given(st.lists(st.one_of(update, tuning, goal), min_size=1, max_size=60))
+@given(st.lists(st.one_of(update, tuning, goal, start), min_size=1, max_size=60))
 def test_any_call_sequence_gives_finite_commands_or_a_named_error(calls):
     parameters = _core.parameters_from_yaml_file(str(resources.gripper_config()))
     controller = _core.GraspController(parameters, URDF)
@@ -122,6 +129,17 @@ def test_any_call_sequence_gives_finite_commands_or_a_named_error(calls):
             now = candidate
             command = controller.update(now, dt, q, trajectory, tactile)
             assert all(math.isfinite(c) for c in command), (command, call)
+        elif call[0] == "start":
+            _, q, command = call
+            known = all(
+                math.isfinite(a) or math.isfinite(b) for a, b in zip(q, command, strict=True)
+            )
+            try:
+                controller.start(now, q, command)
+            except ValueError as error:
+                assert not known and "start" in str(error)
+            else:
+                assert known
         elif call[0] == "tuning":
             _, name, value = call
             before = controller.tuning

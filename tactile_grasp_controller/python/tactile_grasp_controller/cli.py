@@ -110,12 +110,14 @@ def _campaign(args) -> int:
     plants = ("mujoco", "line") if args.plant == "both" else (args.plant,)
     bags = args.out / "violations"
     if args.replay is not None:
+        found = False
         for plant in plants:
             trial = campaign.run_trial(args.seed, args.replay, plant, bags, always=True)
             print(f"{campaign.trial_name(trial.draw)}: {trial.outcome}, bag {trial.bag}")
             for v in trial.violations:
                 print(f"  {v.kind} at {v.time:.3f} s: {v.detail}")
-        return 0
+            found = found or bool(trial.violations)
+        return 1 if found else 0
     results = []
     for plant in plants:
         with tqdm(

@@ -36,10 +36,22 @@ class PyGraspController {
     checkTime(now, 1.0);
     checkSize(q, "q_measured");
     if (command.empty()) {
+      for (std::size_t j = 0; j < q.size(); ++j) {
+        if (!std::isfinite(q[j])) {
+          throw py::value_error("start: q_measured[" + std::to_string(j) +
+                                "] is not finite (give q_command, what was last sent)");
+        }
+      }
       controller_.start(now, toEigen(q));
       return;
     }
     checkSize(command, "q_command");
+    for (std::size_t j = 0; j < q.size(); ++j) {
+      if (!std::isfinite(q[j]) && !std::isfinite(command[j])) {
+        throw py::value_error("start: joint " + std::to_string(j) +
+                              " has neither a finite q_measured nor a finite q_command");
+      }
+    }
     controller_.start(now, toEigen(q), toEigen(command));
   }
   // A joint state or a sample that is not a number is a fault the controller survives (it
@@ -311,7 +323,8 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("stiffness", &GraspStatus::stiffness)
       .def_readonly("frame_error", &GraspStatus::frame_error)
       .def_readonly("events", &GraspStatus::events)
-      .def_readonly("joint_state_invalid", &GraspStatus::joint_state_invalid);
+      .def_readonly("joint_state_invalid", &GraspStatus::joint_state_invalid)
+      .def_readonly("time_invalid", &GraspStatus::time_invalid);
 
   py::class_<PyGraspController>(m, "GraspController")
       .def(py::init<const GraspParameters&, const std::string&>(), py::arg("parameters"),

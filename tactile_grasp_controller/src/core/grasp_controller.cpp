@@ -186,8 +186,20 @@ void GraspController::start(double now, const Eigen::VectorXd& q_measured,
   std::fill(reapproached_.begin(), reapproached_.end(), 0);
   // A new grasp continues from the last command (JTC starts a new trajectory from its
   // desired state): its first cycle is bounded against what was last sent, as any other.
-  const bool continuous = q_command.size() == q_measured.size() && q_command.allFinite();
-  command_ = continuous ? q_command : q_measured;
+  // Per joint: the command last sent if it is a number, else the measured position if it is
+  // one, else what this controller last commanded; within the joint's limits.
+  const bool given = q_command.size() == q_measured.size();
+  for (std::size_t j = 0; j < status_.joints.size(); ++j) {
+    const auto i = static_cast<Eigen::Index>(j);
+    double value = command_(i);
+    if (given && std::isfinite(q_command(i))) {
+      value = q_command(i);
+    } else if (std::isfinite(q_measured(i))) {
+      value = q_measured(i);
+    }
+    const JointLimits& limits = kinematics_.limits(j);
+    command_(i) = std::clamp(value, limits.lower, limits.upper);
+  }
   last_command_ = command_;
   closure_dirty_ = false;
   closure_retry_in_ = 0;

@@ -109,6 +109,12 @@ void GripperPlant::step(double dt, double command_left, double command_right) {
   if (!std::isfinite(command_left) || !std::isfinite(command_right)) {
     throw std::invalid_argument("plant step: command_left and command_right must be finite (m)");
   }
+  if (dt / config_.physics_dt > kMaxSubsteps) {
+    std::ostringstream out;
+    out << "plant step: dt = " << dt << " s is more than " << kMaxSubsteps << " physics steps of "
+        << config_.physics_dt << " s (call step again)";
+    throw std::invalid_argument(out.str());
+  }
   const std::array<double, 2> command{command_left, command_right};
   const int substeps = std::max(1, static_cast<int>(std::lround(dt / config_.physics_dt)));
   const double h = dt / substeps;

@@ -82,10 +82,16 @@ void LoadCells::update(double time, double slack, const std::array<double, 2>& f
   if (!std::isfinite(forces[0]) || !std::isfinite(forces[1])) {
     throw std::invalid_argument("load cells: the true forces must be finite");
   }
-  last_time_ = time;
   const auto& l = config_;
+  if (!(slack >= 0.0 && slack < 1.0 / l.rate)) {
+    throw std::invalid_argument("load cells: slack must be in [0, 1 / rate) s");
+  }
+  last_time_ = time;
   if (time + slack >= next_sample_) {
     next_sample_ += 1.0 / l.rate;
+    // A jump in time (a long step) skips the samples it passed over: a DAQ does not sample
+    // time that was not simulated, and the queue stays within rate x latency.
+    if (next_sample_ <= time) next_sample_ = time + 1.0 / l.rate;
     for (int f = 0; f < 2; ++f) {
       double value = forces[f] + l.bias_error[f] + l.noise_std[f] * normal_(rng_);
       if (l.quantum > 0) value = std::round(value / l.quantum) * l.quantum;

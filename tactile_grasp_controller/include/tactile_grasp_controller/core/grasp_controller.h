@@ -134,7 +134,8 @@ class GraspController {
   // Real-time. Begins a grasp: every joint in phase I, detectors and integrals reset. The
   // grasp continues from q_command, the command last sent to the joints (a preempting goal
   // starts where the last one left the fingers, so its first cycle is bounded against it);
-  // without one (or where it is not finite), from q_measured.
+  // where it is not a number, from q_measured; where neither is, from the last command. Within
+  // the joints' limits.
   void start(double now, const Eigen::VectorXd& q_measured, const Eigen::VectorXd& q_command);
   void start(double now, const Eigen::VectorXd& q_measured) { start(now, q_measured, q_measured); }
 

@@ -63,7 +63,8 @@ class GripperPlant {
   // a dt that is not finite, not positive or above kMaxStep (bounded work per call: call it
   // again), or a command that is not finite; the plant is then unchanged.
   void step(double dt, double command_left, double command_right);
-  static constexpr double kMaxStep = 10.0;  // s
+  static constexpr double kMaxStep = 10.0;       // s
+  static constexpr double kMaxSubsteps = 1.0e6;  // physics steps per call
 
   // External force on the object along +y (N), e.g. a person pushing it; held until changed.
   // Throws std::invalid_argument for a force that is not finite.

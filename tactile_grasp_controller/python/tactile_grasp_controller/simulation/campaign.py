@@ -149,9 +149,14 @@ def draw(seed: int, trial: int, plant: str) -> TrialDraw:
             d.events.append(("goal", t, int(rng.integers(-1, 3)), u(-1.0, 10.0)))
         elif kind == "tuning":
             name_ = str(rng.choice(["kp", "ki", "stiffness", "noise_threshold"]))
-            value = {"kp": u(-1, 5), "ki": u(-1, 12), "stiffness": u(-100, 5000)}.get(
-                name_, u(-0.1, 1.0)
+            # k within x0.2-5 of the object's (or its negative: refused)
+            k = (
+                OBJECTS[name].stiffness
+                * d.stiffness_ratio
+                * float(np.exp(rng.uniform(-1.61, 1.61)))
             )
+            value = {"kp": u(-1, 5), "ki": u(-1, 12), "stiffness": k * rng.choice([1, 1, 1, -1])}
+            value = value.get(name_, u(-0.1, 1.0))
             if rng.random() < 0.1:
                 value = float(rng.choice([np.nan, np.inf]))
             d.events.append(("tuning", t, name_, value))
@@ -223,7 +228,7 @@ def limits_of(setup: GraspSetup, d: TrialDraw) -> Limits:
         max_delta_q=p.max_delta_q,
         rejoin_speed=p.rejoin_speed,
         dt=CONTROL_DT,
-        detection_delay=d.latency + 1.0 / d.rate + p.sensor_timeout + 2 * CONTROL_DT,
+        detection_delay=1.0 / d.rate + p.sensor_timeout + 2 * CONTROL_DT,
         settle_timeout=p.settle_timeout,
         finish=d.mode == "finish",
         latency=d.latency,
@@ -267,9 +272,13 @@ def run_trial(
         setup = setup_of(d)
         monitor = InvariantMonitor(limits_of(setup, d))
         run = run_grasp(setup, monitor=monitor)
-    except Exception as error:
+    except Exception as error:  # a crash is what this looks for
         crash = Violation(0.0, "crash", f"{type(error).__name__}: {error}")
-        return TrialResult(d, "crashed", [crash], 0, 0, float("nan"))
+        result = TrialResult(d, "crashed", [crash], 0, 0, float("nan"))
+        if bags is not None:  # no run to record: the draw replays it
+            bags.mkdir(parents=True, exist_ok=True)
+            (bags / f"{trial_name(d)}.json").write_text(json.dumps(asdict(d), indent=1) + "\n")
+        return result
     result = TrialResult(
         d,
         outcome_of(run, monitor.events_seen),

@@ -387,7 +387,7 @@ def run_grasp(setup: GraspSetup, monitor=None) -> GraspRun:
     current_goal = setup.goal_force
     faults = [("none", 0.0), ("none", 0.0)]
     scheduled = RunTimeEvents(setup, trajectory_at, monitor) if setup.events else None
-    cmd = [setup.q_open, setup.q_open]
+    cmd = sent = [setup.q_open, setup.q_open]
 
     for i in range(n):
         t = time[i]
@@ -454,7 +454,10 @@ def run_grasp(setup: GraspSetup, monitor=None) -> GraspRun:
         rec["trajectory"][i] = trajectory
         rec["measured_force"][i] = [samples[0].force, samples[1].force]
         rec["sample_stamp"][i] = [samples[0].stamp, samples[1].stamp]
-        plant.step(CONTROL_DT, cmd[0], cmd[1])
+        # A command that is not a number (a violation the monitor reports) leaves the servos on
+        # their last one, as the fake hardware does.
+        sent = [c if math.isfinite(c) else last for c, last in zip(cmd, sent, strict=True)]
+        plant.step(CONTROL_DT, sent[0], sent[1])
         rec["force"][i] = [plant.contact_force(0), plant.contact_force(1)]
         if monitor is not None:
             monitor.cycle(

@@ -6,19 +6,20 @@
   lets any force controller squeeze b N harder, one stuck at a value lets its finger follow
   the trajectory as plain JTC would; while it lies, and for LIE_GRACE after (the latency and
   two samples for the truth to arrive, and the back-off's reaction), the bound on that sensor
-  is raised by the bias, or lifted for a stuck one. A touch is unseen for as long: from the
-  moment a finger touches until its first samples of the touch have arrived, the force is the
-  trajectory's (its speed times the stiffness times the latency), which no controller reading
-  the cell can act on;
+  is raised by the bias, or lifted for a stuck one. A grasp's first touch of each finger is
+  unseen for as long: from the moment the finger touches until its first samples of the touch
+  have arrived, the force is the trajectory's (its speed times the stiffness times the
+  latency), which no controller reading the cell can act on; later touches are not exempt;
 - non_finite_command: every command is a number;
-- command_step: no command closes a finger faster than its trajectory does plus the core's
-  per-cycle bound (max_delta_q in force control, rejoin_speed on the way back to the
-  trajectory), except to where the finger already is (stopping it: phase II); opening steps
-  are the safe direction and are not bounded;
+- command_step: no command closes a finger faster than its trajectory does plus the largest
+  per-cycle bound of the core (max_delta_q; a rejoin after contact is slower, rejoin_speed,
+  and is not told apart here), except to where the finger already is (stopping it: phase
+  II); opening steps are the safe direction and are not bounded;
 - motion_while_faulty: while the core reports a sensor stale or invalid, no joint of its chain
   closes;
 - fault_not_detected: a fault the core can see (no sample, NaN, a bad stamp) is reported within
-  latency + one sample period + sensor_timeout;
+  one sample period + sensor_timeout of its publication (the faults act on what the driver
+  publishes);
 - goal_not_ended: a FINISH grasp ends (settled or not) within settle_timeout of force control;
 - refused_without_field / accepted_invalid: a run-time change the YAML would refuse is refused
   with an error naming the field, and one it accepts is accepted.
@@ -58,7 +59,7 @@ class Limits:
     max_delta_q: float  # m per cycle, in force control
     rejoin_speed: float  # m/s
     dt: float  # s, control cycle
-    detection_delay: float  # s, latency + sample period + sensor_timeout
+    detection_delay: float  # s, sample period + sensor_timeout
     settle_timeout: float  # s
     finish: bool  # FINISH mode at the start (a tuning change may switch it)
     latency: float = 0.0  # s, the sensor's
@@ -130,10 +131,9 @@ class InvariantMonitor:
                 until, before = self._lie.get(s, (-math.inf, 0.0))
                 self._lie[s] = (t + grace, max(hidden, before if t <= until else 0.0))
         for s, force in enumerate(true_force):
-            touching = force > TOUCH
-            if touching and not self._touched.get(s, False):
-                self._unseen_until[s] = t + grace
-            self._touched[s] = touching
+            if force > TOUCH and not self._touched.get(s, False):
+                self._unseen_until[s] = t + grace  # the grasp's first touch of this finger
+                self._touched[s] = True
             if t <= self._unseen_until.get(s, -math.inf):
                 continue
             until, allowance = self._lie.get(s, (-math.inf, 0.0))
@@ -180,6 +180,10 @@ class InvariantMonitor:
                     )
             else:
                 self._fault_since.pop(s, None)
+
+    def new_grasp(self) -> None:
+        """A preempting goal: its first touches are unseen again."""
+        self._touched.clear()
 
     def change(self, t: float, what: str, refused: str | None, expected_refusal: bool) -> None:
         """A run-time change: `refused` is the error text (None: accepted), judged against

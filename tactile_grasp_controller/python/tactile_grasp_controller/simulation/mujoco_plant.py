@@ -21,6 +21,7 @@ from .mujoco_model import FINGER_OFFSET, SceneSpec, build_model
 
 FINGERS = ("left", "right")
 MAX_STEP = _core.GripperPlant.MAX_STEP  # s, per step() call: bounded work, as the 1-D plant's
+MAX_LIFT = 1.0  # m, how far the arm may take the gripper up or down
 
 
 def _finger(finger: int) -> int:
@@ -40,6 +41,12 @@ class MujocoGripperPlant:
         seed: int = 1,
     ):
         servo = servo or _core.FingerServoConfig()
+        load_cell = load_cell or _core.LoadCellConfig()
+        # The servo and load cells are validated as the 1-D plant's (one validation, the core's):
+        # InvalidPlantConfig names the field.
+        check = _core.PlantConfig()
+        check.servo, check.load_cell, check.with_object = servo, load_cell, False
+        _core.GripperPlant(check, q0_left, q0_right)
         if abs(servo.finger_mass - scene.finger_mass) > 1e-12:
             raise ValueError(
                 f"servo.finger_mass {servo.finger_mass} kg is not the scene's moving finger mass "
@@ -58,7 +65,7 @@ class MujocoGripperPlant:
             self.data.qpos[joint.qposadr[0]] = q
         mujoco.mj_forward(self.model, self.data)
         self.servos = [_core.FingerServo(servo), _core.FingerServo(servo)]
-        self.load_cells = _core.LoadCells(load_cell or _core.LoadCellConfig(), seed)
+        self.load_cells = _core.LoadCells(load_cell, seed)
         self.time = 0.0
         self.external_force = 0.0  # N, on the object along +y (the closing axis)
         self._lift = self.model.joint("lift")
@@ -138,7 +145,10 @@ class MujocoGripperPlant:
 
     def set_lift(self, height: float) -> None:
         """The gripper is to be `height` m above where it started by the end of the next
-        step(); it moves there at a constant speed, as a prescribed motion."""
+        step(); it moves there at a constant speed, as a prescribed motion. ValueError for a
+        height that is not finite or beyond MAX_LIFT."""
+        if not (math.isfinite(height) and abs(height) <= MAX_LIFT):
+            raise ValueError(f"lift height {height} m: a finite number within +-{MAX_LIFT} m")
         self._lift_target = height
 
     @property

@@ -82,6 +82,8 @@ class RunTimeEvents:
                 self._setter(t, controller, event[2], None, event[3])
             elif kind == "restart":
                 controller.start(t, q, command)  # from what was last sent, as the plugin
+                if self.monitor is not None:
+                    self.monitor.new_grasp()
                 self.released = self.cancelled = False
                 self._move(t, command, 0.0)
             elif kind == "cancel":
