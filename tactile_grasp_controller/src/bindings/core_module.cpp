@@ -441,6 +441,8 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("gravity", &PlantConfig::gravity)
       .def_readwrite("seed", &PlantConfig::seed);
 
+  m.def("validate_plant_config", &validatePlantConfig, py::arg("config"), py::arg("q0_left"),
+        py::arg("q0_right"), "Raises InvalidPlantConfig naming the field.");
   py::class_<GripperPlant>(m, "GripperPlant")
       .def(py::init<const PlantConfig&, double, double>(), py::arg("config"), py::arg("q0_left"),
            py::arg("q0_right"))

@@ -401,14 +401,9 @@ bool GraspController::frameMayStart() const {
 
 // m, the contacts' common motion the law commanded last cycle (the mean of the frame rows).
 Eigen::Vector3d GraspController::commandedTranslation() const {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  int count = 0;
-  for (std::size_t s = 0; s < detectors_.size(); ++s) {
-    if (!frame_sensor_[s]) continue;
-    sum += law_.control().segment<3>(3 * static_cast<Eigen::Index>(s));
-    ++count;
-  }
-  return count > 0 ? Eigen::Vector3d(sum / count) : sum;
+  return frameMean(false, [&](std::size_t s) {
+    return Eigen::Vector3d(law_.control().segment<3>(3 * static_cast<Eigen::Index>(s)));
+  });
 }
 
 // m, the centroid of the frame's contacts (kinematics of this cycle): what the frame holds.
@@ -416,28 +411,16 @@ Eigen::Vector3d GraspController::commandedTranslation() const {
 // sum_i n_i f_i / (N k)): when the table holds the object, moving the fingers together changes
 // the centroid and that term alike, the estimate does not move, and its integral wanders.
 Eigen::Vector3d GraspController::centroid() const {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  int count = 0;
-  for (std::size_t s = 0; s < detectors_.size(); ++s) {
-    if (!frame_sensor_[s]) continue;
-    sum += kinematics_.position(s);
-    ++count;
-  }
-  return count > 0 ? Eigen::Vector3d(sum / count) : sum;
+  return frameMean(false, [&](std::size_t s) { return Eigen::Vector3d(kinematics_.position(s)); });
 }
 
 // m, how far the contacts' unequal forces would shift the object between compliant contacts,
 // sum_i n_i f_i / (N k): the frame is moved against it, slowly and within drift_tolerance,
 // so that an object creeping towards one pad is followed instead of squeezed unevenly.
 Eigen::Vector3d GraspController::imbalance() const {
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  int count = 0;
-  for (std::size_t s = 0; s < detectors_.size(); ++s) {
-    if (!frame_sensor_[s] || !active_sensor_[s]) continue;
-    sum += normals_.col(s) * (control_forces_(s) / stiffness_);
-    ++count;
-  }
-  return count > 0 ? Eigen::Vector3d(sum / count) : sum;
+  return frameMean(true, [&](std::size_t s) {
+    return Eigen::Vector3d(normals_.col(s) * (control_forces_(s) / stiffness_));
+  });
 }
 
 // m, the squeeze at a recorded cycle: the mean over the phase-III sensors of each one's motion

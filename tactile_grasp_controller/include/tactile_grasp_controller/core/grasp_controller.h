@@ -188,6 +188,19 @@ class GraspController {
   double squeezeAt(int column) const;
   Eigen::Vector3d centroid() const;
   Eigen::Vector3d imbalance() const;
+  // The mean of term(s) over the frame's sensors (only those also active, with active_only);
+  // zero without any. Allocation-free: term returns a fixed-size vector.
+  template <typename Term>
+  Eigen::Vector3d frameMean(bool active_only, Term term) const {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int count = 0;
+    for (std::size_t s = 0; s < detectors_.size(); ++s) {
+      if (!frame_sensor_[s] || (active_only && !active_sensor_[s])) continue;
+      sum += term(s);
+      ++count;
+    }
+    return count > 0 ? Eigen::Vector3d(sum / count) : sum;
+  }
   double reapproachLimit(std::size_t joint, double wanted);
 
   GraspParameters parameters_;

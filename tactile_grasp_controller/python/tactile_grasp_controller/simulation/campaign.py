@@ -110,9 +110,10 @@ def draw(seed: int, trial: int, plant: str) -> TrialDraw:
         ki=u(1.0, 10.0),
         k_ratio=float(np.exp(rng.uniform(np.log(0.2), np.log(5.0)))),
         detection=str(rng.choice(["threshold", "cusum"])),
-        # The shipped default (the draw is kept, so that seeds replay the trials they named
-        # when the campaign found its first faults). Without it, the paper's loop with k
-        # misjudged x0.3 and 94-131 ms of latency rings past max_force + 0.5 N (2 of 200).
+        # The shipped default, always. The draw it replaced is still made, so that every later
+        # draw, and the seeds the README and the replays name, stay what they were. Without
+        # delay compensation, the paper's loop with k misjudged x0.3 and 94-131 ms of latency
+        # rings past max_force + 0.5 N (2 of 200).
         delay_compensation=bool(rng.integers(2)) or True,
         settle_timeout=u(1.5, 3.5),
         noise_scale=u(0.0, 2.0),
@@ -324,10 +325,6 @@ class CampaignResult:
         return Counter(e[0] for t in self.trials for e in t.draw.events)
 
 
-def _worker(seed, trial, plant, bags):
-    return run_trial(seed, trial, plant, bags)
-
-
 def run_campaign(
     trials: int,
     seed: int,
@@ -348,7 +345,7 @@ def run_campaign(
         return result
     with ProcessPoolExecutor(min(jobs, os.cpu_count() or 1)) as pool:
         args = [(seed, k, plant, bags) for k in range(trials)]
-        for r in pool.map(_worker, *zip(*args, strict=True), chunksize=4):
+        for r in pool.map(run_trial, *zip(*args, strict=True), chunksize=4):
             result.trials.append(r)
             if progress:
                 progress(r)

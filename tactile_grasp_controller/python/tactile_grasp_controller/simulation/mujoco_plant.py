@@ -46,7 +46,7 @@ class MujocoGripperPlant:
         # InvalidPlantConfig names the field.
         check = _core.PlantConfig()
         check.servo, check.load_cell, check.with_object = servo, load_cell, False
-        _core.GripperPlant(check, q0_left, q0_right)
+        _core.validate_plant_config(check, q0_left, q0_right)
         if abs(servo.finger_mass - scene.finger_mass) > 1e-12:
             raise ValueError(
                 f"servo.finger_mass {servo.finger_mass} kg is not the scene's moving finger mass "

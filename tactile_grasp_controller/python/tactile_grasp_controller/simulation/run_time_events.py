@@ -95,42 +95,31 @@ class RunTimeEvents:
 
     def _setter(self, t, controller, name, sensor, value) -> None:
         """A run-time change through the bindings, judged against the YAML's validation of
-        the parameters in force with the change made."""
+        the parameters in force with the change made (a sensor that does not exist is always
+        refused)."""
         expected = controller.in_force
         if name == "goal_force":
-            what = f"goal_force={value} (sensor {sensor})"
-            if sensor not in range(len(expected.sensors)):
-                try:
-                    controller.set_goal_force(sensor, value)
-                except IndexError:
-                    self._judge(t, what, None, False, refused_index=True)
-                    return
-                self._judge(t, what, None, True)
-                return
-            sensors = expected.sensors
-            sensors[sensor].goal_force = value
-            expected.sensors = sensors
+            if sensor in range(len(expected.sensors)):
+                what = f"goal_force={value} (sensor {sensor})"
+                sensors = expected.sensors
+                sensors[sensor].goal_force = value
+                expected.sensors = sensors
+                refusal = bool(_core.validate(expected))
+            else:
+                what, refusal = f"sensor={sensor}", True
             change = lambda: controller.set_goal_force(sensor, value)  # noqa: E731
         else:
             what = f"{name}={value}"
             tuning = controller.tuning
             setattr(tuning, name, value)
             expected.tuning = tuning
+            refusal = bool(_core.validate(expected))
             change = lambda: controller.set_tuning(tuning)  # noqa: E731
-        refusal = bool(_core.validate(expected))
         try:
             change()
-        except ValueError as error:
-            self._judge(t, what, str(error), refusal)
-            return
-        self._judge(t, what, None, refusal)
-
-    def _judge(self, t, what, refused, expected_refusal, refused_index=False) -> None:
-        if self.monitor is None:
-            return
-        if refused_index:
-            self.monitor.refused += 1
-            return
-        if refused is not None:
-            self.monitor.refused += 1
-        self.monitor.change(t, what, refused, expected_refusal)
+            refused = None
+        except (ValueError, IndexError) as error:
+            refused = str(error)
+        if self.monitor is not None:
+            self.monitor.refused += refused is not None
+            self.monitor.change(t, what, refused, refusal)
