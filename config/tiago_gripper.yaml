@@ -66,6 +66,7 @@ drift_tolerance: 0.0           # m, how far it may follow (0: held exactly where
 # Safety envelope.
 max_delta_q: 5.0e-5      # m per cycle (50 mm/s at 1 kHz), largest command step in phase III
 backoff_speed: 0.01      # m/s, retreat speed while a force exceeds max_force
+overload_stiffness_ratio: 5.0 # 1, no joint closes while the commands since a sample could, at this x k, have passed max_force (0: off)
 rejoin_speed: 0.005      # m/s, a finger that lost contact closes again this slowly
 
 # Force closure. The fingers oppose each other, so two contacts are force-closure; the

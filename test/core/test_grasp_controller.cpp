@@ -296,6 +296,119 @@ TEST(GraspController, AnOverloadAnywhereStopsEveryJointFromClosing) {
   EXPECT_LT(d.controller.command()(1), previous);
 }
 
+// The fingers of these tests trail their closing commands by up to `lag` m (a servo pushing
+// against the object, or a finite bandwidth while closing), and follow an opening one.
+namespace {
+struct LaggingDriver {
+  core::GraspController controller;
+  double t = 0.0;
+  Eigen::VectorXd q = Eigen::VectorXd::Constant(2, 0.04), traj = q, cmd = q, seen = q;
+  std::vector<core::TactileSample> samples{{0.0, 0.0}, {0.0, 0.0}};
+  LaggingDriver(const core::GraspParameters& p) : controller(p, tgc_test::gripperUrdf()) {
+    controller.start(0.0, q);
+  }
+  // One 1 ms cycle, closing at 30 mm/s; samples every 10 ms, `latency` s old.
+  void step(const std::vector<double>& forces, const Eigen::Vector2d& lag, double latency = 0.0,
+            bool left_samples = true) {
+    t += 0.001;
+    traj.setConstant(std::max(0.0, 0.04 - 0.03 * t));
+    if (std::lround(t * 1000) % 10 == 0) {
+      if (left_samples) samples[0] = {forces[0], t - latency};
+      samples[1] = {forces[1], t - latency};
+    }
+    seen = q;  // what the controller is told
+    cmd = controller.update(t, 0.001, q, traj, samples);
+    q = cmd.cwiseMax(q.cwiseMin(cmd + lag));
+  }
+};
+}  // namespace
+
+TEST(GraspController, AnOverloadStopsAClosingFingerWhereItIsNotWhereItWasCommanded) {
+  // Found by the campaign: the right cell stuck at 0 N, its finger 2-3 mm behind its command;
+  // the overload on the left held the command, and the servo went on pushing the finger (and
+  // the object into the left one) for those millimetres: 3.9 N against a bound of 2.7 N.
+  auto p = tgc_test::gripperParameters();
+  LaggingDriver d(p);
+  const Eigen::Vector2d lag(0.0, 0.002);
+  for (int i = 0; i < 300; ++i) d.step({i < 250 ? 0.0 : 0.5, 0.0}, lag);
+  ASSERT_EQ(d.controller.status().joints[1].phase, Phase::kTrajectory);
+  for (int i = 0; i < 50; ++i) d.step({p.sensors[0].max_force + 1.0, 0.0}, lag);
+  ASSERT_TRUE(d.controller.status().sensors[0].overload);
+  EXPECT_GE(d.cmd(1), d.seen(1) - 1e-12);  // not deeper than the finger is
+}
+
+TEST(GraspController, AFrozenApproachingFingerStopsWhereItIs) {
+  // Found by the campaign: stamps going back froze the right chain while it closed, 2.6 mm
+  // behind its command; holding the command took the finger on into the object unseen.
+  auto p = tgc_test::gripperParameters();
+  LaggingDriver d(p);
+  const Eigen::Vector2d lag(0.002, 0.002);
+  for (int i = 0; i < 200; ++i) d.step({0.0, 0.0}, lag);
+  for (int i = 0; i < 300; ++i) d.step({0.0, 0.0}, lag, 0.0, /*left_samples=*/false);
+  ASSERT_TRUE(d.controller.status().sensors[0].stale);
+  ASSERT_TRUE(d.controller.status().joints[0].frozen);
+  EXPECT_GE(d.cmd(0), d.seen(0) - 1e-12);  // not deeper than the finger is
+  EXPECT_LT(d.cmd(1), d.cmd(0) - 0.005);   // the other finger closes on
+}
+
+TEST(GraspController, ForceControlOpensAtOnceToWhereALaggingFingerIs) {
+  // Found by the campaign: both contacts felt in one cycle, the right finger 4 mm behind its
+  // phase-I command; force control started at that command and opened it by max_delta_q per
+  // cycle, so the servo pushed on for 80 ms past max_force.
+  auto p = tgc_test::gripperParameters();
+  LaggingDriver d(p);
+  const Eigen::Vector2d lag(0.004, 0.004);
+  for (int i = 0; i < 300; ++i) d.step({0.0, 0.0}, lag);
+  double finger = 0.0;
+  for (int i = 0; i < 20 && d.controller.status().joints[1].phase != Phase::kForceControl; ++i) {
+    d.step({0.5, 0.5}, lag);
+    finger = d.seen(1);  // where the finger is when the contact is felt
+  }
+  ASSERT_EQ(d.controller.status().joints[1].phase, Phase::kForceControl);
+  // At the finger (the law's delta aside, kp (goal - f) / k = 0.95 mm), not 4 mm inside it.
+  EXPECT_GT(d.cmd(1), finger - 0.0015);
+}
+
+TEST(GraspController, APredictedOverloadStopsClosingBeforeAnySampleShowsIt) {
+  // The samples are 80 ms late and a goal near max_force asks for a squeeze: the commands
+  // since the newest sample, were the object overload_stiffness_ratio x stiffer than k, may
+  // never be able to pass max_force (the samples here go on saying 0.5 N).
+  auto largest_unseen_squeeze = [](double ratio) {
+    auto p = tgc_test::gripperParameters();
+    p.tuning.mode = core::ForceControlMode::kHold;
+    p.overload_stiffness_ratio = ratio;
+    p.delay_compensation = false;  // the law alone asks to close, the samples never change
+    LaggingDriver d(p);
+    const Eigen::Vector2d lag = Eigen::Vector2d::Zero();
+    std::vector<std::pair<double, double>> sent;  // (t, left command)
+    for (int i = 0; i < 300; ++i) d.step({0.0, 0.0}, lag);
+    for (int i = 0; i < 100; ++i) {
+      d.step({0.5, 0.5}, lag, 0.08);
+      sent.emplace_back(d.t, d.cmd(0));
+    }
+    EXPECT_EQ(d.controller.status().joints[0].phase, Phase::kForceControl);
+    d.controller.setGoalForce(0, 7.5);
+    d.controller.setGoalForce(1, 7.5);
+    double largest = 0.0;
+    const double asked = d.t;
+    for (int i = 0; i < 300; ++i) {
+      d.step({0.5, 0.5}, lag, 0.08);
+      sent.emplace_back(d.t, d.cmd(0));
+      if (d.samples[0].stamp <= asked) continue;  // samples taken since the goal was asked
+      double at_stamp = sent.front().second;      // the command sent when the sample was taken
+      for (const auto& [t, c] : sent) {
+        if (t <= d.samples[0].stamp + 1e-9) at_stamp = c;
+      }
+      largest = std::max(largest, at_stamp - d.cmd(0));  // closing is q falling
+    }
+    return largest;
+  };
+  const auto p = tgc_test::gripperParameters();
+  const double allowed = (p.sensors[0].max_force - 0.5) / (5.0 * p.tuning.stiffness);
+  EXPECT_LE(largest_unseen_squeeze(5.0), allowed + 2 * p.max_delta_q);
+  EXPECT_GT(largest_unseen_squeeze(0.0), 1.5 * allowed);  // what it prevents
+}
+
 TEST(GraspController, AFrozenPhaseOneJointRejoinsItsTrajectoryAtRejoinSpeed) {
   // Found by the campaign: a dropout while closing froze the chain, and when it ended the
   // finger jumped to where the trajectory had gone (34 mm in one cycle).

@@ -74,16 +74,19 @@ def limits(**kw):
     return Limits(**values)
 
 
-def sensor(stale=False, invalid=False):
-    return SimpleNamespace(stale=stale, invalid=invalid)
+def sensor(stale=False, invalid=False, contact=False):
+    return SimpleNamespace(stale=stale, invalid=invalid, contact=contact)
 
 
-def status(outcome=0, force_control_time=0.0, stale=(False, False)):
+def status(outcome=0, force_control_time=0.0, stale=(False, False), contact=(False, False)):
     return SimpleNamespace(
         outcome=outcome,
         force_control_time=force_control_time,
-        sensors=[sensor(stale=s) for s in stale],
+        sensors=[sensor(stale=s, contact=c) for s, c in zip(stale, contact, strict=True)],
     )
+
+
+FELT = status(contact=(True, True))  # the core reports both contacts
 
 
 NONE = [("none", 0.0), ("none", 0.0)]
@@ -112,7 +115,7 @@ def test_the_monitor_catches_a_force_above_max_force_and_a_non_finite_command():
 
 def test_only_a_grasps_first_touch_is_unseen():
     m = InvariantMonitor(limits())
-    cycle(m, 0.0, (0.02, 0.02), force=(1.0, 1.0))
+    cycle(m, 0.0, (0.02, 0.02), force=(1.0, 1.0), s=FELT)
     cycle(m, 0.5, (0.02, 0.02), force=(0.0, 1.0))  # lost
     cycle(m, 0.501, (0.02, 0.02), force=(6.0, 1.0))  # touched again: not exempt
     assert kinds(m) == {"force"}
@@ -121,6 +124,47 @@ def test_only_a_grasps_first_touch_is_unseen():
     cycle(m, 0.6, (0.02, 0.02), force=(0.0, 0.0))
     cycle(m, 0.601, (0.02, 0.02), force=(6.0, 6.0))
     assert not m.violations
+
+
+def test_a_push_below_f_theta_is_not_the_first_touch():
+    # Found by the campaign: a finger pushing the object along at 0.11 N (below f_theta 0.21)
+    # took the exemption; the squeeze came 0.4 s later, unseen for a latency as any first touch.
+    m = InvariantMonitor(limits(touch=0.21))
+    cycle(m, 0.0, (0.02, 0.02), force=(0.11, 0.0))  # pushing, not felt by design
+    cycle(m, 0.4, (0.02, 0.02), force=(6.0, 6.0))  # the squeeze: its first samples are late
+    assert not m.violations
+    cycle(m, 0.5, (0.02, 0.02), force=(6.0, 6.0))  # a latency and two samples later
+    assert kinds(m) == {"force"}
+
+
+def test_a_release_never_squeezes_harder_than_when_it_began():
+    m = InvariantMonitor(limits())
+    cycle(m, 0.0, (0.02, 0.02), force=(1.0, 1.0), s=FELT)
+    cycle(m, 0.2, (0.02, 0.02), force=(5.3, 1.0), s=FELT)
+    m.release()
+    cycle(m, 0.201, (0.021, 0.021), force=(5.4, 1.0))  # within max_force + 0.5 N still
+    assert not m.violations
+    m = InvariantMonitor(limits())
+    cycle(m, 0.0, (0.02, 0.02), force=(7.0, 7.0))  # a first touch, unseen: exempt
+    m.release()  # while it is unseen
+    cycle(m, 0.071, (0.021, 0.021), force=(6.8, 6.8))  # seen now: the cap
+    cycle(m, 0.1, (0.022, 0.022), force=(6.7, 6.7))  # opening: less
+    assert not m.violations
+    cycle(m, 0.2, (0.023, 0.023), force=(6.9, 6.7))  # more than when it could be seen
+    assert kinds(m) == {"force"}
+
+
+def test_a_stuck_cell_elsewhere_leaves_this_one_a_latency_to_stop_it():
+    # Found by the campaign: the right cell stuck, its finger pushed the object into the left
+    # one as plain JTC would; the left samples show it a latency late.
+    for stuck, expected in ((True, {"force"}), (False, {"force"})):
+        m = InvariantMonitor(limits())
+        faults = [("none", 0.0), ("stuck", 0.0) if stuck else ("none", 0.0)]
+        cycle(m, 0.0, (0.02, 0.02), force=(1.0, 1.0), s=FELT)
+        cycle(m, 0.5, (0.02, 0.02), force=(6.0, 1.0), s=FELT, faults=faults)
+        assert bool(m.violations) != stuck  # past its bound: a latency to stop it if pushed
+        cycle(m, 0.6, (0.02, 0.02), force=(6.0, 1.0), s=FELT, faults=faults)  # not stopped
+        assert kinds(m) == expected
 
 
 def test_the_monitor_allows_a_hidden_bias_only_while_it_lasts():
@@ -191,5 +235,28 @@ def test_the_monitor_judges_run_time_changes_against_the_yaml():
 @pytest.mark.parametrize("trial", [9, 12, 30, 31, 73, 320, 164, 346, 501, 677])
 def test_the_campaigns_first_findings_replay_without_a_violation(trial):
     result = campaign.run_trial(1, trial, "line")
+    assert result.outcome != "crashed"
+    assert not result.violations, result.violations
+
+
+# Its second findings (seed 1), fixed in the core: a loop with k misjudged x0.2-0.4 and
+# 100-120 ms of latency rang past max_force + 0.5 N (1-D plant 131, 269, 856: the predicted
+# overload); a cell stuck at zero let its finger, 2-3 mm behind its command, push the object
+# into the other after the overload stop (MuJoCo 505: 3.88 N against 2.73 N); force control
+# began 4 mm inside a lagging finger (529); a frozen approaching finger went on to its command
+# (469).
+@pytest.mark.parametrize(
+    ("plant", "trial"),
+    [
+        ("line", 131),
+        ("line", 269),
+        ("line", 856),
+        ("mujoco", 505),
+        ("mujoco", 529),
+        ("mujoco", 469),
+    ],
+)
+def test_the_campaigns_second_findings_replay_without_a_violation(plant, trial):
+    result = campaign.run_trial(1, trial, plant)
     assert result.outcome != "crashed"
     assert not result.violations, result.violations

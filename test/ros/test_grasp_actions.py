@@ -146,6 +146,12 @@ class GraspActions(unittest.TestCase):
         within 0.1 N of the held force and the object keeps its shape."""
         positions, force, rest = self.held()
         self.assertGreater(force, 0.5, "the object must be held before the release")
+        # HOLD's force loop moves the command between the 50 Hz state message read here and
+        # the release: by its jitter on the sensor noise (Kp x noise / k, about 0.1 mm a
+        # sample). Its range over the last second bounds where the release may start.
+        recent = self.recorder.since(self.recorder.jtc, time.monotonic() - 1.0)
+        commanded = [[s.desired.positions[f] for s in recent] for f in range(2)]
+        jitter = [max(c) - min(c) if c else 0.0 for c in commanded]
         start = time.monotonic()
         self.client.send_goal(trajectory_goal([0.044, 0.044], 1.0))
         self.assertTrue(self.client.wait_for_result(rospy.Duration(10)))
@@ -153,10 +159,9 @@ class GraspActions(unittest.TestCase):
         wait_for(lambda: self.recorder.since(self.recorder.jtc, start), 2, "state after opening")
         for state in self.recorder.since(self.recorder.jtc, start):
             for f in range(2):
-                # 0.2 mm: HOLD's force loop still moves the command between the 50 Hz state
-                # message read here and the release (test_release checks it to 1e-9 m on
+                # 0.2 mm beyond that jitter (test_release checks the release to 1e-9 m on
                 # synthetic time); the defect this guards against jumped 29 mm.
-                self.assertGreaterEqual(state.desired.positions[f], positions[f] - 2e-4)
+                self.assertGreaterEqual(state.desired.positions[f], positions[f] - jitter[f] - 2e-4)
         peak = max(max(m.contact_forces) for m in self.recorder.since(self.recorder.objects, start))
         self.assertLessEqual(peak, force + 0.1)
         self.assertAlmostEqual(

@@ -227,6 +227,7 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("jacobian_damping", &GraspParameters::jacobian_damping)
       .def_readwrite("max_delta_q", &GraspParameters::max_delta_q)
       .def_readwrite("backoff_speed", &GraspParameters::backoff_speed)
+      .def_readwrite("overload_stiffness_ratio", &GraspParameters::overload_stiffness_ratio)
       .def_readwrite("closure_predicate", &GraspParameters::closure_predicate)
       .def_readwrite("closure_subsets", &GraspParameters::closure_subsets)
       .def_readwrite("friction_coefficient", &GraspParameters::friction_coefficient)

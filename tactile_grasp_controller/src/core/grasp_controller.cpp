@@ -127,6 +127,7 @@ GraspController::GraspController(const GraspParameters& parameters, const std::s
   hold_ = command_ = last_command_ = q_measured_ = Eigen::VectorXd::Zero(nj);
   first_contact_q_ = first_contact_along_ = Eigen::VectorXd::Zero(nj);
   history_q_ = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nj), kHistory);
+  history_command_ = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nj), kHistory);
   history_t_ = Eigen::VectorXd::Zero(kHistory);
   status_.sensors.resize(n);
   status_.joints.resize(nj);
@@ -259,10 +260,14 @@ const Eigen::VectorXd& GraspController::update(double now, double dt,
   detectContacts(now, samples);
   // Kinematics only where they are used: force control, a closure request, a back-off. Phase I
   // needs none, which keeps the trajectory-following cycle cheap.
-  bool overload = false;
-  for (const auto& sensor : status_.sensors) overload = overload || sensor.overload;
+  bool overload = false, fault = false;
+  for (const auto& sensor : status_.sensors) {
+    overload = overload || sensor.overload;
+    fault = fault || faulty(sensor);
+  }
   if (closure_retry_in_ > 0 && --closure_retry_in_ == 0) closure_dirty_ = contact_mask_ != 0;
-  if (force_control_mask_ != 0 || closure_dirty_ || overload || first_contact_pending_ != 0) {
+  if (force_control_mask_ != 0 || closure_dirty_ || overload || fault ||
+      first_contact_pending_ != 0) {
     kinematics_.update(q_measured_);
     for (std::size_t s = 0; s < detectors_.size(); ++s) normals_.col(s) = kinematics_.normal(s);
   }
@@ -548,6 +553,7 @@ bool GraspController::windowSettled(std::size_t s) const {
 
 void GraspController::recordHistory(double now) {
   history_q_.col(history_next_) = q_measured_;
+  history_command_.col(history_next_) = last_command_;
   history_t_(history_next_) = now;
   history_next_ = (history_next_ + 1) % kHistory;
   if (history_size_ < kHistory) ++history_size_;
@@ -749,6 +755,10 @@ void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajec
     joint.delta = 0.0;
     if (joint.frozen) {
       command_(j) = last_command_(j);
+      // Not yet in contact, the finger stops where it is, as at a contact: a command ahead
+      // of a lagging finger would take it on into an object no sensor can now feel. A
+      // joint in contact keeps its command (and its grip: the servo's push is the force).
+      if (joint.phase == Phase::kTrajectory) command_(j) = stopWhereItIs(j);
       // The trajectory moves on meanwhile: once the fault heals, the joint catches up with
       // it within max_delta_q per cycle instead of jumping to it (a disconnect while closing
       // is centimetres); a rejoin after contact keeps its slower rejoin_speed.
@@ -811,7 +821,17 @@ void GraspController::applyEnvelope(double dt, const Eigen::VectorXd& q_trajecto
     const double step = joint.phase == Phase::kForceControl || rejoining_[j] == kCatchingUp
                             ? parameters_.max_delta_q
                             : parameters_.rejoin_speed * dt;
-    double value = std::clamp(wanted, previous - step, previous + step);
+    double low = previous - step, high = previous + step;
+    if (joint.phase == Phase::kForceControl) {
+      // A finger lags its command while its servo pushes on the object (at the entry of force
+      // control from phase I, by millimetres): opening as far as where the finger already is
+      // moves nothing, it only takes the push off, so it is never held back.
+      const double q = q_measured_(j);
+      const double closing = closingDirection(j);
+      if (closing > 0.0) low = std::min(low, q);
+      if (closing < 0.0) high = std::max(high, q);
+    }
+    double value = std::clamp(wanted, low, high);
     // An overloaded chain never closes: however much more the force law asks for (a late or
     // misjudged loop may ask a lot), it backs off until the force is below max_force again.
     if (overload_along_(j) * (value - previous) > 0.0) value = previous + overload_shift_(j);
@@ -828,17 +848,75 @@ void GraspController::applyEnvelope(double dt, const Eigen::VectorXd& q_trajecto
   }
   // An overload anywhere: no joint closes, in any phase. The other fingers push through the
   // object (a finger whose cell is stuck, feeling nothing, would squeeze as plain JTC does).
+  // A finger still closing stops where it is, as in phase II: a command held ahead of a
+  // lagging finger would go on pushing it for as long as the servo takes to get there.
   bool any_overload = false;
   for (const auto& sensor : status_.sensors) any_overload = any_overload || sensor.overload;
   for (std::size_t j = 0; any_overload && j < nj; ++j) {
-    if (closingDirection(j) * (command_(j) - last_command_(j)) <= 0.0) continue;
-    command_(j) = last_command_(j);
+    const bool approaching = status_.joints[j].phase == Phase::kTrajectory;
+    const double stop = approaching ? stopWhereItIs(j) : last_command_(j);
+    if (closingDirection(j) * (command_(j) - stop) <= 0.0) continue;
+    command_(j) = stop;
     // Held off its trajectory: afterwards it catches up, never in one step.
     if (status_.joints[j].phase == Phase::kTrajectory && !rejoining_[j]) {
       rejoining_[j] = kCatchingUp;
     }
   }
+  // A predicted overload: no joint closes further (the measured one above also stops them).
+  const bool predicted = !any_overload && overloadPredicted();
+  for (std::size_t j = 0; predicted && j < nj; ++j) {
+    if (closingDirection(j) * (command_(j) - last_command_(j)) <= 0.0) continue;
+    command_(j) = last_command_(j);
+    if (status_.joints[j].phase == Phase::kTrajectory && !rejoining_[j]) {
+      rejoining_[j] = kCatchingUp;
+    }
+  }
   for (std::size_t j = 0; j < nj; ++j) status_.joints[j].command = command_(j);
+}
+
+// overload_stiffness_ratio: the samples are a latency late, and a servo reaches its command
+// later still, so a force law that misjudges k (too low: too high a gain) can squeeze far past
+// max_force before any sample shows it. Each force-control sensor's force is bounded by its
+// sample plus ratio x k times the commanded squeeze since the sample was taken (its chain's
+// motion into the object, or the mean of all such sensors' if larger: a finger pushing the
+// object squeezes the other too). The commands, not the positions: the finger goes where it
+// is commanded, however late.
+bool GraspController::overloadPredicted() const {
+  const double ratio = parameters_.overload_stiffness_ratio;
+  if (!(ratio > 0.0) || force_control_mask_ == 0) return false;
+  const Eigen::MatrixXd& jacobian = kinematics_.jacobian();
+  double total = 0.0;
+  int active = 0;
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    if (!active_sensor_[s]) continue;
+    const int column = historyColumn(detectors_[s].status().stamp);
+    const auto rows = jacobian.middleRows<3>(3 * static_cast<Eigen::Index>(s));
+    for (int j : kinematics_.chainJoints(s)) {
+      total += rows.col(j).dot(normals_.col(s)) * (command_(j) - history_command_(j, column));
+    }
+    ++active;
+  }
+  if (active == 0) return false;
+  const double mean = total / active;
+  for (std::size_t s = 0; s < detectors_.size(); ++s) {
+    if (!active_sensor_[s]) continue;
+    const int column = historyColumn(detectors_[s].status().stamp);
+    const auto rows = jacobian.middleRows<3>(3 * static_cast<Eigen::Index>(s));
+    double own = 0.0;
+    for (int j : kinematics_.chainJoints(s)) {
+      own += rows.col(j).dot(normals_.col(s)) * (command_(j) - history_command_(j, column));
+    }
+    const double squeeze = std::max({own, mean, 0.0});
+    const double bound = detectors_[s].status().force + ratio * stiffness_ * squeeze;
+    if (bound > parameters_.sensors[s].max_force) return true;
+  }
+  return false;
+}
+
+// The last command, or where the finger is if that is less deep (a servo lagging behind).
+double GraspController::stopWhereItIs(std::size_t j) const {
+  const double q = q_measured_(j);
+  return closingDirection(j) * (last_command_(j) - q) > 0.0 ? q : last_command_(j);
 }
 
 // Which way joint j moves its sensors into the object: the sum of J.n over the sensors whose

@@ -232,6 +232,7 @@ std::vector<ParameterError> validate(const GraspParameters& p) {
   }
   check.range("max_delta_q", p.max_delta_q, 0.0, 1.0, false);
   check.range("backoff_speed", p.backoff_speed, 0.0, 1.0, false);
+  check.range("overload_stiffness_ratio", p.overload_stiffness_ratio, 0.0, 100.0, true);
   check.range("rejoin_speed", p.rejoin_speed, 0.0, 10.0, false);
   check.range("friction_coefficient", p.friction_coefficient, 0.0, 10.0, true);
   check.range("torsion_coefficient", p.torsion_coefficient, 0.0, 1.0, true);
@@ -474,6 +475,9 @@ const std::map<std::string, FieldReader>& fieldReaders() {
                           "max_delta_q", [](P & p) -> auto& { return p.max_delta_q; })},
       {"backoff_speed", plain<double>(
                             "backoff_speed", [](P & p) -> auto& { return p.backoff_speed; })},
+      {"overload_stiffness_ratio",
+       plain<double>(
+           "overload_stiffness_ratio", [](P & p) -> auto& { return p.overload_stiffness_ratio; })},
       {"rejoin_speed", plain<double>(
                            "rejoin_speed", [](P & p) -> auto& { return p.rejoin_speed; })},
       {"closure_predicate", named<ClosurePredicate>(

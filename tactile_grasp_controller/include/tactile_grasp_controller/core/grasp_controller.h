@@ -176,6 +176,8 @@ class GraspController {
   void updateOutcome(double dt);
   bool windsUp(std::size_t sensor) const;
   double closingDirection(std::size_t joint) const;
+  bool overloadPredicted() const;
+  double stopWhereItIs(std::size_t joint) const;
   void refreshJointPhases();
   void recordFirstContacts();
   void recordHistory(double now);
@@ -260,6 +262,7 @@ class GraspController {
   // was when a contact's first sample was taken.
   static constexpr int kHistory = 1024;
   Eigen::MatrixXd history_q_;
+  Eigen::MatrixXd history_command_;  // the command in force (sent the cycle before)
   Eigen::VectorXd history_t_;
   int history_next_ = 0, history_size_ = 0;
   Eigen::VectorXd hold_, command_, last_command_, q_measured_;

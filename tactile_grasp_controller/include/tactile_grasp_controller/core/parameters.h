@@ -114,6 +114,10 @@ struct GraspParameters {
   // Safety envelope.
   double max_delta_q = 5e-5;    // rad or m per cycle, largest command change in II and III
   double backoff_speed = 0.01;  // m/s, retreat along -n while a force exceeds max_force
+  // 1, how many times stiffer than k the object may be: in force control no joint closes
+  // while the commands sent since a sensor's sample could, at that stiffness, have pushed its
+  // force past max_force (a latency the samples cannot show; 0: off, only measured overloads)
+  double overload_stiffness_ratio = 5.0;
   // m/s or rad/s, how fast a chain that lost contact in phase II returns to its trajectory:
   // slowly, so that the sensor's latency does not let it run into the object again
   double rejoin_speed = 0.01;

@@ -236,6 +236,10 @@ def limits_of(setup: GraspSetup, d: TrialDraw) -> Limits:
         rate=d.rate,
         max_sensor_latency=p.max_sensor_latency,
         max_stamp_skew=p.max_stamp_skew,
+        # f_theta, or the CUSUM's design step if smaller: below it no touch is felt by design
+        touch=min(p.tuning.noise_threshold, p.contact_min_force)
+        if p.contact_detection == _core.ContactDetection.CUSUM
+        else p.tuning.noise_threshold,
     )
 
 

@@ -45,6 +45,7 @@ PAPER_CONFIGURATION = {
     "stiffness_estimation": False,
     "proportional_cutoff": math.inf,
     "drift_compensation": _core.DriftCompensation.NONE,
+    "overload_stiffness_ratio": 0.0,  # measured overloads only
     "ki": 3.2,
 }
 TUNING_FIELDS = ("kp", "ki", "stiffness", "noise_threshold", "mode")

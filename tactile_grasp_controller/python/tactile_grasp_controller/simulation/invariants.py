@@ -6,10 +6,17 @@
   lets any force controller squeeze b N harder, one stuck at a value lets its finger follow
   the trajectory as plain JTC would; while it lies, and for LIE_GRACE after (the latency and
   two samples for the truth to arrive, and the back-off's reaction), the bound on that sensor
-  is raised by the bias, or lifted for a stuck one. A grasp's first touch of each finger is
+  is raised by the bias, or lifted for a stuck one; a finger with a stuck cell pushes the
+  object into the others as plain JTC would, so another sensor's force past its bound is
+  unseen for as long from the moment it passes it. A grasp's first touch of each finger is
   unseen for as long: from the moment the finger touches until its first samples of the touch
   have arrived, the force is the trajectory's (its speed times the stiffness times the
-  latency), which no controller reading the cell can act on; later touches are not exempt;
+  latency), on every finger (the touching one pins the object against the others), which no
+  controller reading the cells can act on; later touches are not exempt (a
+  push the core was never meant to feel, below f_theta, is not the touch). A release opens
+  along its own trajectory from the command in force: from then on no force may exceed the
+  larger of its bound and the force at the release (never a larger force on release), or,
+  for a finger whose first touch is unseen at the release, the force once it can be seen;
 - non_finite_command: every command is a number;
 - command_step: no command closes a finger faster than its trajectory does plus the largest
   per-cycle bound of the core (max_delta_q; a rejoin after contact is slower, rejoin_speed,
@@ -66,6 +73,7 @@ class Limits:
     rate: float = 100.0  # Hz, the sensor's
     max_sensor_latency: float = 0.2  # s, the core's
     max_stamp_skew: float = 0.0  # s, the core's
+    touch: float = TOUCH  # N, the least force the core's detector is set to feel
 
     def detectable(self, kind: str, value: float) -> bool:
         """Whether the core can tell an injected (kind, value) from good samples."""
@@ -95,6 +103,10 @@ class InvariantMonitor:
     _fault_since: dict[int, float] = field(default_factory=dict)
     _lie: dict[int, tuple[float, float]] = field(default_factory=dict)  # until, allowance N
     _touched: dict[int, bool] = field(default_factory=dict)
+    _felt: dict[int, bool] = field(default_factory=dict)  # the core reported its contact
+    _released: dict[int, float] | None = None  # N per sensor at the release (None: none)
+    _release_pending: bool = False
+    _pushed_since: dict[int, float] = field(default_factory=dict)  # s, past its bound
     _unseen_until: dict[int, float] = field(default_factory=dict)  # s, a touch's latency
     _reported: set[tuple[str, int]] = field(default_factory=set)
 
@@ -130,15 +142,39 @@ class InvariantMonitor:
             if hidden is not None:
                 until, before = self._lie.get(s, (-math.inf, 0.0))
                 self._lie[s] = (t + grace, max(hidden, before if t <= until else 0.0))
+        if self._release_pending:
+            self._released = {}  # each sensor's cap, taken when it is first checked
+            self._release_pending = False
         for s, force in enumerate(true_force):
-            if force > TOUCH and not self._touched.get(s, False):
+            if status is not None and status.sensors[s].contact:
+                self._felt[s] = True
+            if force <= limits.touch and not self._felt.get(s, False):
+                # A push the core was never meant to feel (below f_theta) is not the touch.
+                self._touched[s] = False
+            if force > limits.touch and not self._touched.get(s, False):
                 self._unseen_until[s] = t + grace  # the grasp's first touch of this finger
                 self._touched[s] = True
-            if t <= self._unseen_until.get(s, -math.inf):
+        # A finger's first touch pins the object against the others: every force is its.
+        unseen = any(t <= until for until in self._unseen_until.values())
+        for s, force in enumerate(true_force):
+            if unseen:
                 continue
             until, allowance = self._lie.get(s, (-math.inf, 0.0))
             bound = limits.max_force + FORCE_MARGIN + (allowance if t <= until else 0.0)
-            if force > bound:
+            if self._released is not None:  # opening: never more than at the release
+                # (or, released during an unseen first touch, than when it could be seen)
+                bound = max(bound, self._released.setdefault(s, force) + 1e-9)
+            if force <= bound:
+                self._pushed_since.pop(s, None)
+                continue
+            # Another finger whose cell is stuck pushes as plain JTC would, the object into
+            # this one: its samples show that a latency late, and the stop must act by then.
+            others_stuck = any(
+                o != s and t <= until and math.isinf(hidden)
+                for o, (until, hidden) in self._lie.items()
+            )
+            since = self._pushed_since.setdefault(s, t)
+            if not (others_stuck and t - since <= grace):
                 self._violate(t, "force", s, f"sensor {s}: {force:.3f} N > {bound:.3f} N")
         for j, value in enumerate(command):
             if not math.isfinite(value):
@@ -184,6 +220,14 @@ class InvariantMonitor:
     def new_grasp(self) -> None:
         """A preempting goal: its first touches are unseen again."""
         self._touched.clear()
+        self._felt.clear()
+        self._released = None
+
+    def release(self) -> None:
+        """The fingers open along a trajectory of their own (the plugin's JTC): from the next
+        cycle no force may exceed the larger of its bound and the force at the release (for a
+        sensor whose first touch is unseen then, the force once it can be seen)."""
+        self._release_pending = True
 
     def change(self, t: float, what: str, refused: str | None, expected_refusal: bool) -> None:
         """A run-time change: `refused` is the error text (None: accepted), judged against

@@ -91,6 +91,8 @@ class RunTimeEvents:
                 self.plan = [(t, c, c, 0.0) for c in command]
             else:  # release
                 self.released, self.cancelled = True, False
+                if self.monitor is not None:
+                    self.monitor.release()
                 self._move(t, command, self.setup.q_open)
 
     def _setter(self, t, controller, name, sensor, value) -> None:
