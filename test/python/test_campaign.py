@@ -74,19 +74,16 @@ def limits(**kw):
     return Limits(**values)
 
 
-def sensor(stale=False, invalid=False, contact=False):
-    return SimpleNamespace(stale=stale, invalid=invalid, contact=contact)
+def sensor(stale=False, invalid=False):
+    return SimpleNamespace(stale=stale, invalid=invalid)
 
 
-def status(outcome=0, force_control_time=0.0, stale=(False, False), contact=(False, False)):
+def status(outcome=0, force_control_time=0.0, stale=(False, False)):
     return SimpleNamespace(
         outcome=outcome,
         force_control_time=force_control_time,
-        sensors=[sensor(stale=s, contact=c) for s, c in zip(stale, contact, strict=True)],
+        sensors=[sensor(stale=s) for s in stale],
     )
-
-
-FELT = status(contact=(True, True))  # the core reports both contacts
 
 
 NONE = [("none", 0.0), ("none", 0.0)]
@@ -115,7 +112,7 @@ def test_the_monitor_catches_a_force_above_max_force_and_a_non_finite_command():
 
 def test_only_a_grasps_first_touch_is_unseen():
     m = InvariantMonitor(limits())
-    cycle(m, 0.0, (0.02, 0.02), force=(1.0, 1.0), s=FELT)
+    cycle(m, 0.0, (0.02, 0.02), force=(1.0, 1.0))
     cycle(m, 0.5, (0.02, 0.02), force=(0.0, 1.0))  # lost
     cycle(m, 0.501, (0.02, 0.02), force=(6.0, 1.0))  # touched again: not exempt
     assert kinds(m) == {"force"}
@@ -137,34 +134,62 @@ def test_a_push_below_f_theta_is_not_the_first_touch():
     assert kinds(m) == {"force"}
 
 
-def test_a_release_never_squeezes_harder_than_when_it_began():
+def test_a_first_touch_excuses_the_other_fingers_only_up_to_its_own_force():
+    m = InvariantMonitor(limits(max_force=2.0))  # bound 2.5 N
+    cycle(m, 0.0, (0.02, 0.02), force=(1.0, 0.0))  # the left finger touched long before
+    cycle(m, 0.5, (0.02, 0.02), force=(3.2, 3.0))  # the right one pins the object: 3.5 N
+    assert not m.violations
+    cycle(m, 0.51, (0.02, 0.02), force=(20.0, 0.3))  # not its push: the left one's own
+    assert kinds(m) == {"force"}
+    m = InvariantMonitor(limits(max_force=2.0))
+    cycle(m, 0.0, (0.02, 0.02), force=(1.0, 0.0))
+    for k in range(10):  # blips of the right finger never open a new first touch
+        cycle(m, 0.5 + 0.1 * k, (0.02, 0.02), force=(2.4, 0.3 if k % 2 else 0.0))
+    assert not m.violations
+    cycle(m, 1.5, (0.02, 0.02), force=(20.0, 0.3))
+    assert kinds(m) == {"force"}
+
+
+def test_a_cancel_or_release_never_squeezes_harder_than_when_it_began():
     m = InvariantMonitor(limits())
-    cycle(m, 0.0, (0.02, 0.02), force=(1.0, 1.0), s=FELT)
-    cycle(m, 0.2, (0.02, 0.02), force=(5.3, 1.0), s=FELT)
-    m.release()
+    cycle(m, 0.0, (0.02, 0.02), force=(1.0, 1.0))
+    cycle(m, 0.2, (0.02, 0.02), force=(5.3, 1.0))
+    m.let_go()
     cycle(m, 0.201, (0.021, 0.021), force=(5.4, 1.0))  # within max_force + 0.5 N still
     assert not m.violations
     m = InvariantMonitor(limits())
     cycle(m, 0.0, (0.02, 0.02), force=(7.0, 7.0))  # a first touch, unseen: exempt
-    m.release()  # while it is unseen
+    m.let_go()  # while it is unseen
     cycle(m, 0.071, (0.021, 0.021), force=(6.8, 6.8))  # seen now: the cap
     cycle(m, 0.1, (0.022, 0.022), force=(6.7, 6.7))  # opening: less
     assert not m.violations
     cycle(m, 0.2, (0.023, 0.023), force=(6.9, 6.7))  # more than when it could be seen
     assert kinds(m) == {"force"}
+    m = InvariantMonitor(limits())
+    cycle(m, 0.0, (0.02, 0.02), force=(7.0, 7.0))
+    m.let_go()
+    cycle(m, 0.001, (0.02, 0.02), force=(7.0, 7.0))
+    cycle(m, 0.05, (0.02, 0.02), force=(15.0, 7.0))  # held ahead of a lagging finger
+    cycle(m, 0.071, (0.02, 0.02), force=(15.0, 7.0))  # seen: far more than at the let-go
+    assert kinds(m) == {"force"}
 
 
-def test_a_stuck_cell_elsewhere_leaves_this_one_a_latency_to_stop_it():
+def test_a_stuck_cell_elsewhere_leaves_this_one_a_latency_to_stop_it_once():
     # Found by the campaign: the right cell stuck, its finger pushed the object into the left
     # one as plain JTC would; the left samples show it a latency late.
-    for stuck, expected in ((True, {"force"}), (False, {"force"})):
+    for stuck in (True, False):
         m = InvariantMonitor(limits())
         faults = [("none", 0.0), ("stuck", 0.0) if stuck else ("none", 0.0)]
-        cycle(m, 0.0, (0.02, 0.02), force=(1.0, 1.0), s=FELT)
-        cycle(m, 0.5, (0.02, 0.02), force=(6.0, 1.0), s=FELT, faults=faults)
+        cycle(m, 0.0, (0.02, 0.02), force=(1.0, 1.0))
+        cycle(m, 0.5, (0.02, 0.02), force=(6.0, 1.0), faults=faults)
         assert bool(m.violations) != stuck  # past its bound: a latency to stop it if pushed
-        cycle(m, 0.6, (0.02, 0.02), force=(6.0, 1.0), s=FELT, faults=faults)  # not stopped
-        assert kinds(m) == expected
+        cycle(m, 0.6, (0.02, 0.02), force=(6.0, 1.0), faults=faults)  # not stopped
+        assert kinds(m) == {"force"}
+    m = InvariantMonitor(limits())
+    stuck = [("none", 0.0), ("stuck", 0.0)]
+    for k in range(10):  # dips below the bound do not start the window again
+        cycle(m, 0.5 + 0.03 * k, (0.02, 0.02), force=(6.0 if k % 3 else 5.0, 1.0), faults=stuck)
+    assert kinds(m) == {"force"}
 
 
 def test_the_monitor_allows_a_hidden_bias_only_while_it_lasts():

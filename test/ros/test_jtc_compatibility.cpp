@@ -464,6 +464,43 @@ TEST(TactileGoal, ACancelJustBeforeTheContactIsFeltSqueezesNoMore) {
   EXPECT_LE(peak, at_cancel + 0.1) << "the cancelled grasp squeezed on";
 }
 
+// A cancel while one finger holds its touch and the other still approaches: the plugin holds
+// the touching one at its command (the force it has) and the approaching one where it is, as
+// JTC's own hold does with stop_trajectory_duration 0, not at a command its servo has not
+// reached yet.
+TEST(TactileGoal, ACancelHoldsAnApproachingFingerWhereItIs) {
+  tgc::core::PlantConfig plant;
+  plant.with_object = true;
+  plant.object.offset = 0.012;  // one finger touches long before the other
+  Side<TestableTactile> side("tactile_controller", plant);
+  ros::Time time(1000.0);
+  const ros::Duration period(0.001);
+  ASSERT_TRUE(side.init(time));
+  side.client->sendGoal(goalTo({0.0, 0.0}, 2.0));
+  ASSERT_TRUE(spinUntil([&] { return side.client->getState() == State::ACTIVE; }));
+  auto cycle = [&] { side.cycle(time, period); };
+  int touched = -1;
+  for (int i = 0; i < 4000 && touched < 0; ++i) {
+    cycle();
+    for (int f = 0; f < 2; ++f) {
+      if (side.hw.plant().contactForce(f) > 0.25) touched = f;  // above f_theta: felt soon
+    }
+  }
+  ASSERT_GE(touched, 0);
+  const int approaching = 1 - touched;
+  for (int i = 0; i < 20; ++i) cycle();
+  ASSERT_LT(side.hw.plant().contactForce(approaching), 0.01);
+  const double lag = side.hw.plant().position(approaching) - side.command(approaching);
+  ASSERT_GT(lag, 1e-5) << "the approaching finger trails its command";
+  side.client->cancelGoal();
+  ASSERT_TRUE(spinUntil([&] { return side.client->getState().isDone(); }));
+  cycle();
+  const double at_cancel = side.hw.plant().position(approaching);
+  for (int k = 0; k < 1000; ++k) cycle();
+  // Held where it was (the servo settles it within a fraction of its lag), not `lag` further.
+  EXPECT_GT(side.hw.plant().position(approaching), at_cancel - 0.2 * lag) << "lag " << lag << " m";
+}
+
 // A partial-joint grasp goal without the first joint, after a grasp: the grasp timeout counts
 // from the end of the whole trajectory JTC installed, not from the first joint's.
 TEST(TactileGoal, APartialGraspGoalIsTimedByTheWholeTrajectory) {

@@ -121,6 +121,8 @@ GraspController::GraspController(const GraspParameters& parameters, const std::s
   normals_ = Eigen::MatrixXd::Zero(3, n);
   active_joint_.assign(nj, 0);
   rejoining_.assign(nj, 0);
+  entered_.assign(nj, 0);
+  stopped_.assign(nj, 0);
   reapproached_.assign(nj, 0);
   clamp_direction_.assign(nj, 0);
   overload_along_ = overload_shift_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(nj));
@@ -180,6 +182,8 @@ void GraspController::start(double now, const Eigen::VectorXd& q_measured,
   std::fill(clamp_direction_.begin(), clamp_direction_.end(), 0);
   std::fill(active_joint_.begin(), active_joint_.end(), 0);
   std::fill(rejoining_.begin(), rejoining_.end(), 0);
+  std::fill(entered_.begin(), entered_.end(), 0);
+  std::fill(stopped_.begin(), stopped_.end(), 0);
   hold_ = q_measured;
   first_contact_along_.setZero();
   first_contact_pending_ = 0;
@@ -671,6 +675,7 @@ void GraspController::enterForceControl(std::uint64_t mask) {
     if (enters && before != Phase::kForceControl) {
       // q_III: the position it held in II, or its current command if it came from I.
       hold_(j) = before == Phase::kContact ? hold_(j) : command_(j);
+      entered_[j] = 1;
     }
   }
   refreshJointPhases();
@@ -758,7 +763,8 @@ void GraspController::computeCommands(double dt, const Eigen::VectorXd& q_trajec
       // Not yet in contact, the finger stops where it is, as at a contact: a command ahead
       // of a lagging finger would take it on into an object no sensor can now feel. A
       // joint in contact keeps its command (and its grip: the servo's push is the force).
-      if (joint.phase == Phase::kTrajectory) command_(j) = stopWhereItIs(j);
+      if (joint.phase == Phase::kTrajectory && !stopped_[j]) command_(j) = stopWhereItIs(j);
+      stopped_[j] = joint.phase == Phase::kTrajectory;
       // The trajectory moves on meanwhile: once the fault heals, the joint catches up with
       // it within max_delta_q per cycle instead of jumping to it (a disconnect while closing
       // is centimetres); a rejoin after contact keeps its slower rejoin_speed.
@@ -822,10 +828,12 @@ void GraspController::applyEnvelope(double dt, const Eigen::VectorXd& q_trajecto
                             ? parameters_.max_delta_q
                             : parameters_.rejoin_speed * dt;
     double low = previous - step, high = previous + step;
-    if (joint.phase == Phase::kForceControl) {
+    if (entered_[j]) {
       // A finger lags its command while its servo pushes on the object (at the entry of force
-      // control from phase I, by millimetres): opening as far as where the finger already is
-      // moves nothing, it only takes the push off, so it is never held back.
+      // control from phase I, by millimetres): on that cycle, opening as far as where the
+      // finger already is moves nothing, it only takes the push off. Afterwards the lag is
+      // the grip (the servo's static error), and max_delta_q bounds opening too: one spike
+      // must not let go of the object.
       const double q = q_measured_(j);
       const double closing = closingDirection(j);
       if (closing > 0.0) low = std::min(low, q);
@@ -854,24 +862,39 @@ void GraspController::applyEnvelope(double dt, const Eigen::VectorXd& q_trajecto
   for (const auto& sensor : status_.sensors) any_overload = any_overload || sensor.overload;
   for (std::size_t j = 0; any_overload && j < nj; ++j) {
     const bool approaching = status_.joints[j].phase == Phase::kTrajectory;
-    const double stop = approaching ? stopWhereItIs(j) : last_command_(j);
+    const double stop = approaching && !stopped_[j] ? stopWhereItIs(j) : last_command_(j);
+    stopped_[j] = stopped_[j] || approaching;
     if (closingDirection(j) * (command_(j) - stop) <= 0.0) continue;
+    holdForAntiWindup(j);
     command_(j) = stop;
-    // Held off its trajectory: afterwards it catches up, never in one step.
-    if (status_.joints[j].phase == Phase::kTrajectory && !rejoining_[j]) {
-      rejoining_[j] = kCatchingUp;
-    }
+    // Held off its trajectory: afterwards it rejoins it at rejoin_speed, as after a lost
+    // contact (the overload says the object is there: a finger whose cell feels nothing may
+    // be the one pushing it).
+    if (status_.joints[j].phase == Phase::kTrajectory) rejoining_[j] = 1;
   }
   // A predicted overload: no joint closes further (the measured one above also stops them).
   const bool predicted = !any_overload && overloadPredicted();
   for (std::size_t j = 0; predicted && j < nj; ++j) {
     if (closingDirection(j) * (command_(j) - last_command_(j)) <= 0.0) continue;
+    holdForAntiWindup(j);
     command_(j) = last_command_(j);
     if (status_.joints[j].phase == Phase::kTrajectory && !rejoining_[j]) {
       rejoining_[j] = kCatchingUp;
     }
   }
-  for (std::size_t j = 0; j < nj; ++j) status_.joints[j].command = command_(j);
+  for (std::size_t j = 0; j < nj; ++j) {
+    status_.joints[j].command = command_(j);
+    entered_[j] = 0;
+    // A stop lasts while its cause does (a frozen joint's, or an overload's).
+    if (!any_overload && !status_.joints[j].frozen) stopped_[j] = 0;
+  }
+}
+
+// A force-control joint held from closing: its sensors' integrals must not wind up meanwhile
+// (the next cycle's anti-windup sees the cut as any other bound's).
+void GraspController::holdForAntiWindup(std::size_t j) {
+  if (status_.joints[j].phase != Phase::kForceControl) return;
+  clamp_direction_[j] = closingDirection(j) > 0.0 ? 1 : -1;  // as applyEnvelope: +1 cut down
 }
 
 // overload_stiffness_ratio: the samples are a latency late, and a servo reaches its command
@@ -879,12 +902,15 @@ void GraspController::applyEnvelope(double dt, const Eigen::VectorXd& q_trajecto
 // max_force before any sample shows it. Each force-control sensor's force is bounded by its
 // sample plus ratio x k times the commanded squeeze since the sample was taken (its chain's
 // motion into the object, or the mean of all such sensors' if larger: a finger pushing the
-// object squeezes the other too). The commands, not the positions: the finger goes where it
-// is commanded, however late.
+// object squeezes the other too). The commands since the sample, not the positions: the
+// finger goes where it is commanded, however late. How far it lagged its command when the
+// sample was taken is not counted (in a steady hold that lag is the grip, the servo's static
+// error): the bound holds for a servo that had caught up then.
 bool GraspController::overloadPredicted() const {
   const double ratio = parameters_.overload_stiffness_ratio;
   if (!(ratio > 0.0) || force_control_mask_ == 0) return false;
   const Eigen::MatrixXd& jacobian = kinematics_.jacobian();
+  std::array<double, 64> own{};  // m per sensor (masks are 64 bits: at most 64 sensors)
   double total = 0.0;
   int active = 0;
   for (std::size_t s = 0; s < detectors_.size(); ++s) {
@@ -892,21 +918,16 @@ bool GraspController::overloadPredicted() const {
     const int column = historyColumn(detectors_[s].status().stamp);
     const auto rows = jacobian.middleRows<3>(3 * static_cast<Eigen::Index>(s));
     for (int j : kinematics_.chainJoints(s)) {
-      total += rows.col(j).dot(normals_.col(s)) * (command_(j) - history_command_(j, column));
+      own[s] += rows.col(j).dot(normals_.col(s)) * (command_(j) - history_command_(j, column));
     }
+    total += own[s];
     ++active;
   }
   if (active == 0) return false;
   const double mean = total / active;
   for (std::size_t s = 0; s < detectors_.size(); ++s) {
     if (!active_sensor_[s]) continue;
-    const int column = historyColumn(detectors_[s].status().stamp);
-    const auto rows = jacobian.middleRows<3>(3 * static_cast<Eigen::Index>(s));
-    double own = 0.0;
-    for (int j : kinematics_.chainJoints(s)) {
-      own += rows.col(j).dot(normals_.col(s)) * (command_(j) - history_command_(j, column));
-    }
-    const double squeeze = std::max({own, mean, 0.0});
+    const double squeeze = std::max({own[s], mean, 0.0});
     const double bound = detectors_[s].status().force + ratio * stiffness_ * squeeze;
     if (bound > parameters_.sensors[s].max_force) return true;
   }

@@ -167,6 +167,16 @@ void TactileGraspController::freeze() {
   if (frozen_) return;  // already holding: keep what was held first
   frozen_ = true;
   held_ = sent_;
+  // A joint still on its trajectory (approaching, or catching up after a fault) holds where it
+  // is, as JTC's own hold does with stop_trajectory_duration 0: a finger lagging its command by
+  // millimetres would otherwise go on into an object its sensor has not reported yet. (With a
+  // stop duration JTC stops from its desired state instead, and so does this.)
+  if (this->stop_trajectory_duration_ != 0.0) return;
+  const auto& joints = core_->status().joints;
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    const double q = this->current_state_.position[j];
+    if (joints[j].phase == core::Phase::kTrajectory && std::isfinite(q)) held_(j) = q;
+  }
 }
 
 void TactileGraspController::endGoal(bool succeeded, std::int32_t error_code, const char* text) {

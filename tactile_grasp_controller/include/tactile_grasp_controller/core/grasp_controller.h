@@ -178,6 +178,7 @@ class GraspController {
   double closingDirection(std::size_t joint) const;
   bool overloadPredicted() const;
   double stopWhereItIs(std::size_t joint) const;
+  void holdForAntiWindup(std::size_t joint);
   void refreshJointPhases();
   void recordFirstContacts();
   void recordHistory(double now);
@@ -249,6 +250,9 @@ class GraspController {
   // kCatchingUp within max_delta_q per cycle (after a freeze).
   static constexpr std::uint8_t kCatchingUp = 2;
   std::vector<std::uint8_t> active_joint_, rejoining_;
+  // entered_: the joint entered force control this cycle; stopped_: an approaching joint held
+  // where its finger was (a fault or an overload), once, until that ends.
+  std::vector<std::uint8_t> entered_, stopped_;
   std::vector<std::int8_t> clamp_direction_;  // +1 / -1: a bound cut the command up / down
   // Per joint, this cycle: the overloaded sensor's J.n (0: none) and the back-off's step.
   Eigen::VectorXd overload_along_, overload_shift_;

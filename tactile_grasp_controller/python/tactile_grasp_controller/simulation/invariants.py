@@ -8,15 +8,16 @@
   two samples for the truth to arrive, and the back-off's reaction), the bound on that sensor
   is raised by the bias, or lifted for a stuck one; a finger with a stuck cell pushes the
   object into the others as plain JTC would, so another sensor's force past its bound is
-  unseen for as long from the moment it passes it. A grasp's first touch of each finger is
-  unseen for as long: from the moment the finger touches until its first samples of the touch
-  have arrived, the force is the trajectory's (its speed times the stiffness times the
-  latency), on every finger (the touching one pins the object against the others), which no
-  controller reading the cells can act on; later touches are not exempt (a
-  push the core was never meant to feel, below f_theta, is not the touch). A release opens
-  along its own trajectory from the command in force: from then on no force may exceed the
-  larger of its bound and the force at the release (never a larger force on release), or,
-  for a finger whose first touch is unseen at the release, the force once it can be seen;
+  unseen for as long from the moment it passes it (once per lie). A grasp's first touch of
+  each finger is unseen for as long: from the moment its force passes f_theta (the CUSUM's
+  design step if smaller: below it no touch is felt by design) until its first samples of the
+  touch have arrived, the force is the trajectory's (its speed times the stiffness times the
+  latency), which no controller reading the cell can act on, and the other fingers' forces may
+  be as large as its own plus the margin (it pins the object against them); later touches are
+  not exempt. A cancel holds the joints and a release opens them along its own trajectory
+  from the command in force: from then on no force may exceed the larger of its bound and the
+  force at that moment (the force it has, never more), or, for a finger let go during an
+  unseen first touch, the force once it can be seen, at most the margin above the first;
 - non_finite_command: every command is a number;
 - command_step: no command closes a finger faster than its trajectory does plus the largest
   per-cycle bound of the core (max_delta_q; a rejoin after contact is slower, rejoin_speed,
@@ -103,9 +104,9 @@ class InvariantMonitor:
     _fault_since: dict[int, float] = field(default_factory=dict)
     _lie: dict[int, tuple[float, float]] = field(default_factory=dict)  # until, allowance N
     _touched: dict[int, bool] = field(default_factory=dict)
-    _felt: dict[int, bool] = field(default_factory=dict)  # the core reported its contact
-    _released: dict[int, float] | None = None  # N per sensor at the release (None: none)
+    _released: dict[int, float] | None = None  # N per sensor when let go (None: not)
     _release_pending: bool = False
+    _let_go_force: list = field(default_factory=list)  # N per sensor at the let-go
     _pushed_since: dict[int, float] = field(default_factory=dict)  # s, past its bound
     _unseen_until: dict[int, float] = field(default_factory=dict)  # s, a touch's latency
     _reported: set[tuple[str, int]] = field(default_factory=set)
@@ -144,35 +145,38 @@ class InvariantMonitor:
                 self._lie[s] = (t + grace, max(hidden, before if t <= until else 0.0))
         if self._release_pending:
             self._released = {}  # each sensor's cap, taken when it is first checked
+            self._let_go_force = list(true_force)
             self._release_pending = False
         for s, force in enumerate(true_force):
-            if status is not None and status.sensors[s].contact:
-                self._felt[s] = True
-            if force <= limits.touch and not self._felt.get(s, False):
-                # A push the core was never meant to feel (below f_theta) is not the touch.
-                self._touched[s] = False
             if force > limits.touch and not self._touched.get(s, False):
                 self._unseen_until[s] = t + grace  # the grasp's first touch of this finger
                 self._touched[s] = True
-        # A finger's first touch pins the object against the others: every force is its.
-        unseen = any(t <= until for until in self._unseen_until.values())
+        # A finger's first touch, unseen, pins the object against the others: their forces may
+        # be as large as its own (the same push through the object), not larger.
+        unseen = [s for s, until in self._unseen_until.items() if t <= until]
+        pinned = max((true_force[s] for s in unseen), default=-math.inf) + FORCE_MARGIN
         for s, force in enumerate(true_force):
-            if unseen:
+            if s in unseen:
                 continue
             until, allowance = self._lie.get(s, (-math.inf, 0.0))
             bound = limits.max_force + FORCE_MARGIN + (allowance if t <= until else 0.0)
-            if self._released is not None:  # opening: never more than at the release
-                # (or, released during an unseen first touch, than when it could be seen)
-                bound = max(bound, self._released.setdefault(s, force) + 1e-9)
-            if force <= bound:
-                self._pushed_since.pop(s, None)
-                continue
+            bound = max(bound, pinned)
+            if self._released is not None and not unseen:
+                # Let go: never more than then (or, let go during an unseen first touch, than
+                # once it can be seen, and never more than the margin above then).
+                cap = min(self._released.setdefault(s, force), self._let_go_force[s] + FORCE_MARGIN)
+                bound = max(bound, cap + 1e-9)
             # Another finger whose cell is stuck pushes as plain JTC would, the object into
-            # this one: its samples show that a latency late, and the stop must act by then.
+            # this one: its samples show that a latency late, and the stop must act by then
+            # (once per lie: the window does not start again while it lasts).
             others_stuck = any(
                 o != s and t <= until and math.isinf(hidden)
                 for o, (until, hidden) in self._lie.items()
             )
+            if force <= bound:
+                if not others_stuck:
+                    self._pushed_since.pop(s, None)
+                continue
             since = self._pushed_since.setdefault(s, t)
             if not (others_stuck and t - since <= grace):
                 self._violate(t, "force", s, f"sensor {s}: {force:.3f} N > {bound:.3f} N")
@@ -220,13 +224,13 @@ class InvariantMonitor:
     def new_grasp(self) -> None:
         """A preempting goal: its first touches are unseen again."""
         self._touched.clear()
-        self._felt.clear()
         self._released = None
 
-    def release(self) -> None:
-        """The fingers open along a trajectory of their own (the plugin's JTC): from the next
-        cycle no force may exceed the larger of its bound and the force at the release (for a
-        sensor whose first touch is unseen then, the force once it can be seen)."""
+    def let_go(self) -> None:
+        """The core stops commanding: a cancel holds the joints, a release opens them along a
+        trajectory of their own (the plugin's JTC). From the next cycle no force may exceed the
+        larger of its bound and the force at that moment (for a sensor whose first touch is
+        unseen then, the force once it can be seen)."""
         self._release_pending = True
 
     def change(self, t: float, what: str, refused: str | None, expected_refusal: bool) -> None:

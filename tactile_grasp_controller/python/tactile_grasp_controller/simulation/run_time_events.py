@@ -5,7 +5,8 @@ them:
   the plugin's services call them; a refusal is an answer, not an error of the run;
 - ("restart", t): a new goal preempting the running one, closing again from where the
   fingers are commanded;
-- ("cancel", t): every joint held at its command, as the plugin holds a cancelled goal;
+- ("cancel", t): every joint held, as the plugin holds a cancelled goal: at its command, or
+  where it is if still on its trajectory (JTC's hold);
 - ("release", t): the fingers open along a trajectory the core does not see, as the plugin
   hands a non-grasp trajectory to JTC;
 - ("joint_nan", t0, t1, joint): the joint state the core reads is not a number.
@@ -88,11 +89,20 @@ class RunTimeEvents:
                 self._move(t, command, 0.0)
             elif kind == "cancel":
                 self.cancelled = True
-                self.plan = [(t, c, c, 0.0) for c in command]
+                # As the plugin holds: a joint the core commands at its command, one still on
+                # its trajectory where it is (JTC's hold, stop_trajectory_duration 0).
+                joints = controller.status.joints
+                held = [
+                    q[j] if joints[j].phase == _core.Phase.TRAJECTORY else c
+                    for j, c in enumerate(command)
+                ]
+                self.plan = [(t, h, h, 0.0) for h in held]
+                if self.monitor is not None:
+                    self.monitor.let_go()
             else:  # release
                 self.released, self.cancelled = True, False
                 if self.monitor is not None:
-                    self.monitor.release()
+                    self.monitor.let_go()
                 self._move(t, command, self.setup.q_open)
 
     def _setter(self, t, controller, name, sensor, value) -> None:
