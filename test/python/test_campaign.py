@@ -264,24 +264,42 @@ def test_the_campaigns_first_findings_replay_without_a_violation(trial):
     assert not result.violations, result.violations
 
 
-# Its second findings (seed 1), fixed in the core: a loop with k misjudged x0.2-0.4 and
-# 100-120 ms of latency rang past max_force + 0.5 N (1-D plant 131, 269, 856: the predicted
-# overload); a cell stuck at zero let its finger, 2-3 mm behind its command, push the object
-# into the other after the overload stop (MuJoCo 505: 3.88 N against 2.73 N); force control
-# began 4 mm inside a lagging finger (529); a frozen approaching finger went on to its command
-# (469).
+# Its second findings (seed 1), fixed in the core (they pass the monitor as it was before, too):
+# a loop with k misjudged x0.2-0.4 and 100-120 ms of latency rang past max_force + 0.5 N
+# (1-D plant 131, 269, 856: the predicted overload); a cell stuck at zero let its finger, 2-3 mm
+# behind its command, push the object into the other after the overload stop (MuJoCo 505:
+# 3.88 N against 2.73 N); force control began 4 mm inside a lagging finger (529).
 @pytest.mark.parametrize(
     ("plant", "trial"),
-    [
-        ("line", 131),
-        ("line", 269),
-        ("line", 856),
-        ("mujoco", 505),
-        ("mujoco", 529),
-        ("mujoco", 469),
-    ],
+    [("line", 131), ("line", 269), ("line", 856), ("mujoco", 505), ("mujoco", 529)],
 )
 def test_the_campaigns_second_findings_replay_without_a_violation(plant, trial):
     result = campaign.run_trial(1, trial, plant)
+    assert result.outcome != "crashed"
+    assert not result.violations, result.violations
+
+
+# Trials that pass by the monitor's refined exemptions (each 3-50 mN past the old ones): a
+# finger that brushed the object at 0.02 N, below f_theta, long before its touch (256, 824); a
+# finger pushing the object along at 0.11 N, below f_theta, before the squeeze (843); a
+# frozen approaching finger, now stopped where it is, touching below f_theta first (469); a
+# stuck cell's finger pushing the object into the other (52); a release during an unseen first
+# touch (893); an object pinned by the other finger's unseen touch, its momentum past that
+# finger's force (seed 2, 1-D 10); a cancel during an unseen first touch (seed 2, MuJoCo 653).
+@pytest.mark.parametrize(
+    ("seed", "plant", "trial"),
+    [
+        (1, "mujoco", 256),
+        (1, "mujoco", 824),
+        (1, "mujoco", 469),
+        (1, "line", 843),
+        (1, "line", 52),
+        (1, "mujoco", 893),
+        (2, "line", 10),
+        (2, "mujoco", 653),
+    ],
+)
+def test_the_trials_the_refined_exemptions_judge_replay_without_a_violation(seed, plant, trial):
+    result = campaign.run_trial(seed, trial, plant)
     assert result.outcome != "crashed"
     assert not result.violations, result.violations

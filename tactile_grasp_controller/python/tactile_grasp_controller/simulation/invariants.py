@@ -13,8 +13,8 @@
   design step if smaller: below it no touch is felt by design) until its first samples of the
   touch have arrived, the force is the trajectory's (its speed times the stiffness times the
   latency), which no controller reading the cell can act on, and the other fingers' forces may
-  be as large as its own plus the margin (it pins the object against them); later touches are
-  not exempt. A cancel holds the joints and a release opens them along its own trajectory
+  be as large as its largest push so far plus the margin (it pins the object against them,
+  its momentum too); later touches are not exempt. A cancel holds the joints and a release opens them along its own trajectory
   from the command in force: from then on no force may exceed the larger of its bound and the
   force at that moment (the force it has, never more), or, for a finger let go during an
   unseen first touch, the force once it can be seen, at most the margin above the first;
@@ -108,6 +108,7 @@ class InvariantMonitor:
     _release_pending: bool = False
     _let_go_force: list = field(default_factory=list)  # N per sensor at the let-go
     _pushed_since: dict[int, float] = field(default_factory=dict)  # s, past its bound
+    _unseen_peak: dict[int, float] = field(default_factory=dict)  # N, of an unseen touch
     _unseen_until: dict[int, float] = field(default_factory=dict)  # s, a touch's latency
     _reported: set[tuple[str, int]] = field(default_factory=set)
 
@@ -151,10 +152,13 @@ class InvariantMonitor:
             if force > limits.touch and not self._touched.get(s, False):
                 self._unseen_until[s] = t + grace  # the grasp's first touch of this finger
                 self._touched[s] = True
+                self._unseen_peak[s] = 0.0
         # A finger's first touch, unseen, pins the object against the others: their forces may
-        # be as large as its own (the same push through the object), not larger.
+        # be as large as its push so far (through the object, its momentum), not larger.
         unseen = [s for s, until in self._unseen_until.items() if t <= until]
-        pinned = max((true_force[s] for s in unseen), default=-math.inf) + FORCE_MARGIN
+        for s in unseen:
+            self._unseen_peak[s] = max(self._unseen_peak[s], true_force[s])
+        pinned = max((self._unseen_peak[s] for s in unseen), default=-math.inf) + FORCE_MARGIN
         for s, force in enumerate(true_force):
             if s in unseen:
                 continue
