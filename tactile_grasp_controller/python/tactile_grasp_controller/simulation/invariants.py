@@ -14,10 +14,11 @@
   touch have arrived, the force is the trajectory's (its speed times the stiffness times the
   latency), which no controller reading the cell can act on, and the other fingers' forces may
   be as large as its largest push so far plus the margin (it pins the object against them,
-  its momentum too); later touches are not exempt. A cancel holds the joints and a release opens them along its own trajectory
-  from the command in force: from then on no force may exceed the larger of its bound and the
-  force at that moment (the force it has, never more), or, for a finger let go during an
-  unseen first touch, the force once it can be seen, at most the margin above the first;
+  its momentum too); later touches are not exempt. A cancel holds the joints and a release
+  opens them along its own trajectory from the command in force: from then on no force may
+  exceed the larger of its bound and the force at that moment (the force it has, never more),
+  or, for a finger let go during an unseen first touch, the force once it can be seen, at most
+  the margin above the first;
 - non_finite_command: every command is a number;
 - command_step: no command closes a finger faster than its trajectory does plus the largest
   per-cycle bound of the core (max_delta_q; a rejoin after contact is slower, rejoin_speed,
