@@ -439,11 +439,7 @@ double GraspController::squeezeAt(int column) const {
   int active = 0;
   for (std::size_t s = 0; s < detectors_.size(); ++s) {
     if (!active_sensor_[s]) continue;
-    const auto rows = kinematics_.jacobian().middleRows<3>(3 * static_cast<Eigen::Index>(s));
-    for (int j : kinematics_.chainJoints(s)) {
-      squeeze +=
-          rows.col(j).dot(normals_.col(s)) * (history_q_(j, column) - squeeze_reference_q_(j));
-    }
+    squeeze += motionInto(s, history_q_.col(column), squeeze_reference_q_);
     ++active;
   }
   return active > 0 ? squeeze / active : 0.0;
@@ -510,10 +506,7 @@ void GraspController::predictForces() {
   for (std::size_t s = 0; s < detectors_.size(); ++s) {
     if (!active_sensor_[s]) continue;
     const int column = historyColumn(detectors_[s].status().stamp);
-    const auto rows = kinematics_.jacobian().middleRows<3>(3 * static_cast<Eigen::Index>(s));
-    for (int j : kinematics_.chainJoints(s)) {
-      squeeze += rows.col(j).dot(normals_.col(s)) * (q_measured_(j) - history_q_(j, column));
-    }
+    squeeze += motionInto(s, q_measured_, history_q_.col(column));
     ++active;
   }
   if (active == 0) return;
@@ -909,17 +902,13 @@ void GraspController::holdForAntiWindup(std::size_t j) {
 bool GraspController::overloadPredicted() const {
   const double ratio = parameters_.overload_stiffness_ratio;
   if (!(ratio > 0.0) || force_control_mask_ == 0) return false;
-  const Eigen::MatrixXd& jacobian = kinematics_.jacobian();
   std::array<double, 64> own{};  // m per sensor (masks are 64 bits: at most 64 sensors)
   double total = 0.0;
   int active = 0;
   for (std::size_t s = 0; s < detectors_.size(); ++s) {
     if (!active_sensor_[s]) continue;
     const int column = historyColumn(detectors_[s].status().stamp);
-    const auto rows = jacobian.middleRows<3>(3 * static_cast<Eigen::Index>(s));
-    for (int j : kinematics_.chainJoints(s)) {
-      own[s] += rows.col(j).dot(normals_.col(s)) * (command_(j) - history_command_(j, column));
-    }
+    own[s] = motionInto(s, command_, history_command_.col(column));
     total += own[s];
     ++active;
   }
@@ -932,6 +921,18 @@ bool GraspController::overloadPredicted() const {
     if (bound > parameters_.sensors[s].max_force) return true;
   }
   return false;
+}
+
+// m, how far sensor s moves into the object (along its normal) when its chain's joints go
+// from `from` to `to` (kinematics of this cycle).
+double GraspController::motionInto(std::size_t s, const Eigen::Ref<const Eigen::VectorXd>& to,
+                                   const Eigen::Ref<const Eigen::VectorXd>& from) const {
+  const auto rows = kinematics_.jacobian().middleRows<3>(3 * static_cast<Eigen::Index>(s));
+  double motion = 0.0;
+  for (int j : kinematics_.chainJoints(s)) {
+    motion += rows.col(j).dot(normals_.col(s)) * (to(j) - from(j));
+  }
+  return motion;
 }
 
 // The last command, or where the finger is if that is less deep (a servo lagging behind).

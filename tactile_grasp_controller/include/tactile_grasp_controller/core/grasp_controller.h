@@ -178,6 +178,8 @@ class GraspController {
   double closingDirection(std::size_t joint) const;
   bool overloadPredicted() const;
   double stopWhereItIs(std::size_t joint) const;
+  double motionInto(std::size_t sensor, const Eigen::Ref<const Eigen::VectorXd>& to,
+                    const Eigen::Ref<const Eigen::VectorXd>& from) const;
   void holdForAntiWindup(std::size_t joint);
   void refreshJointPhases();
   void recordFirstContacts();
