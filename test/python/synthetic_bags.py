@@ -87,8 +87,9 @@ class BagBuilder:
             header=self._header(t), joint_names=JOINTS, points=[point]
         )
 
-    def goal(self, t, end_positions, duration=2):
+    def goal(self, t, end_positions, duration=2, goal_id=None):
         types = self.types
+        self.goal_id = goal_id or f"goal-{t}"
         goal = types["control_msgs/msg/FollowJointTrajectoryGoal"](
             trajectory=self.trajectory(t, end_positions, duration),
             path_tolerance=[],
@@ -97,24 +98,26 @@ class BagBuilder:
         )
         message = types[messages.ACTION_GOAL](
             header=self._header(t),
-            goal_id=types["actionlib_msgs/msg/GoalID"](stamp=self._time(t), id=f"goal-{t}"),
+            goal_id=types["actionlib_msgs/msg/GoalID"](stamp=self._time(t), id=self.goal_id),
             goal=goal,
         )
         self.write(
             "/gripper_controller/follow_joint_trajectory/goal", messages.ACTION_GOAL, t, message
         )
 
-    def result(self, t, code=0):
+    def result(self, t, code=0, status=3, goal_id=None, text="", error_string=""):
+        """The result of `goal_id` (default: the last goal); status as actionlib's GoalStatus."""
         types = self.types
+        goal_id = self.goal_id if goal_id is None else goal_id
         message = types[messages.ACTION_RESULT](
             header=self._header(t),
             status=types["actionlib_msgs/msg/GoalStatus"](
-                goal_id=types["actionlib_msgs/msg/GoalID"](stamp=self._time(t), id="g"),
-                status=3,
-                text="",
+                goal_id=types["actionlib_msgs/msg/GoalID"](stamp=self._time(t), id=goal_id),
+                status=status,
+                text=text,
             ),
             result=types["control_msgs/msg/FollowJointTrajectoryResult"](
-                error_code=code, error_string=""
+                error_code=code, error_string=error_string
             ),
         )
         self.write(

@@ -12,7 +12,7 @@ import sys
 
 import pytest
 import synthetic_bags as sb
-from tactile_grasp_controller.analysis import analyze, grasp_metrics, recording
+from tactile_grasp_controller.analysis import analyze, column_batches, grasp_metrics, recording
 from tactile_grasp_controller.simulation.bag_writer import write_bag
 from tactile_grasp_controller.simulation.grasp import GraspSetup, run_grasp
 from tactile_grasp_controller.simulation.objects import TAPE_ROLL
@@ -96,7 +96,7 @@ def test_tables_group_trials_and_report_mean_and_std(tmp_path):
     with open(out / "grasps.csv") as stream:
         assert len(list(csv.DictReader(stream))) == 6
     report = (out / "analysis.md").read_text()
-    assert "| roll_tactile | 3 | 0.50 ± 0.00 |" in report
+    assert "| roll_tactile | 3 | 3 succeeded | 0.50 ± 0.00 |" in report
     assert (out / "figures" / "comparison.png").stat().st_size > 10_000
     assert len(list((out / "figures").glob("*_grasp0.png"))) == 6
 
@@ -107,8 +107,8 @@ def test_a_group_pattern_names_the_groups(tmp_path):
     result = analyze.analyze(
         sorted(tmp_path.glob("*.bag")),
         tmp_path / "out",
+        analyze.Settings(grasp_figures=False),
         group_pattern=r"_(bottle)_",
-        grasp_figures=False,
     )
     assert "| bottle (tactile) | 2 |" in result.report.read_text()
 
@@ -116,7 +116,7 @@ def test_a_group_pattern_names_the_groups(tmp_path):
 @pytest.mark.parametrize("fmt, magic", [("png", b"\x89PNG"), ("svg", b"<?xml"), ("pdf", b"%PDF")])
 def test_figures_in_every_format(tmp_path, fmt, magic):
     sb.write_grasp_bag(tmp_path / "g.bag")
-    result = analyze.analyze([tmp_path / "g.bag"], tmp_path / "out", fmt=fmt)
+    result = analyze.analyze([tmp_path / "g.bag"], tmp_path / "out", analyze.Settings(fmt=fmt))
     assert len(result.figures) == 2  # the grasp's Fig. 4 and the comparison
     for figure in result.figures:
         assert figure.suffix == f".{fmt}"
@@ -242,11 +242,15 @@ def test_analysis_runs_without_rospy():
 
 def test_a_long_bag_split_across_workers_gives_the_same_grasps(tmp_path, monkeypatch):
     path = sb.write_grasps_bag(tmp_path / "long.bag", count=9)
-    whole = analyze.analyze([path], tmp_path / "one", grasp_figures=False, workers=1)
+    # Only the rosbags reader splits a bag (the compiled one reads it in one pass).
+    monkeypatch.setattr(column_batches, "compiled_reader_available", lambda: False)
+    monkeypatch.setattr(column_batches, "_bag_columns", None)
+    no_figures = analyze.Settings(grasp_figures=False)
+    whole = analyze.analyze([path], tmp_path / "one", no_figures, workers=1)
     monkeypatch.setattr(analyze, "SPLIT_BYTES", 1)  # split even this small bag
-    parts = analyze._parts(path, recording.DEFAULT_TOPICS, workers=2)  # listed in-process
+    parts = analyze._parts([path], recording.DEFAULT_TOPICS, workers=2)  # listed in-process
     assert len(parts) == 4 and parts[0].start is None and parts[-1].stop is None
-    split = analyze.analyze([path], tmp_path / "two", grasp_figures=False, workers=2)
+    split = analyze.analyze([path], tmp_path / "two", no_figures, workers=2)
     assert [m.grasp for m in split.metrics] == list(range(9))
     assert [comparable(m) for m in split.metrics] == [comparable(m) for m in whole.metrics]
     # The grasps differ (forces scaled per grasp), so a shifted split would show.

@@ -6,12 +6,13 @@ import argparse
 import sys
 import tempfile
 import time
+import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
 from tqdm import tqdm
 
-from tactile_grasp_controller.analysis import analyze, grasp_metrics
-from tactile_grasp_controller.analysis.recording import TopicNames
+from tactile_grasp_controller.analysis import analyze, figures, grasp_metrics
+from tactile_grasp_controller.analysis.recording import JointMap, TopicNames
 from tactile_grasp_controller.simulation import campaign, experiments, report, single_grasp
 from tactile_grasp_controller.simulation.objects import OBJECTS
 from tactile_grasp_controller.simulation.world import load_world
@@ -80,30 +81,69 @@ def _simulate_grasp(args) -> Path:
     return done.figure
 
 
-def _analyze(args) -> int:
+def _window(text: str) -> tuple[float | None, float | None]:
+    """'A:B', 'A:' or ':B' in s since the goal."""
+    try:
+        lo, hi = (float(x) if x.strip() else None for x in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: use START:END in s, e.g. 0:14") from None
+    if lo is not None and hi is not None and hi <= lo:
+        raise argparse.ArgumentTypeError(f"{text!r}: the end must come after the start")
+    return lo, hi
+
+
+def _analysis_settings(args) -> analyze.Settings:
     topics = TopicNames(**{f: getattr(args, f"topic_{f}") for f in TopicNames.__dataclass_fields__})
-    bags = [
-        b for path in args.bags for b in (sorted(path.glob("*.bag")) if path.is_dir() else [path])
-    ]
-    with tqdm(total=len(bags), desc="bags", unit="bag", file=sys.stderr) as bar:
-        result = analyze.analyze(
-            bags,
-            args.out,
-            topics,
-            args.threshold,
-            args.goal,
-            args.format,
-            args.group,
-            not args.no_grasp_figures,
-            lambda _: bar.update(1),
-        )
-    for error in result.errors:
-        print(error, file=sys.stderr)
-    print(
-        f"{len(result.metrics)} grasps from {len(bags) - len(result.errors)} bags; "
-        f"report: {result.report}"
+    joints = JointMap()
+    if args.controller_config:
+        joints = JointMap.from_controller_yaml(args.controller_config)
+    if args.joints:
+        given = JointMap.parse(args.joints)
+        joints = JointMap(given.joints or joints.joints, given.sensor_joint)
+    kinds = None
+    if args.urdf:
+        try:
+            kinds = figures.joint_kinds_from_urdf(args.urdf)
+        except (OSError, ElementTree.ParseError) as error:
+            raise ValueError(f"--urdf {args.urdf}: {error}") from error
+    return analyze.Settings(
+        topics,
+        args.threshold,
+        args.goal,
+        args.format,
+        not args.no_grasp_figures,
+        args.window,
+        joints,
+        kinds,
+        args.export == "csv",
+        {"auto": None, "compiled": True, "rosbags": False}[args.reader],
     )
-    return 1 if result.errors else 0
+
+
+def _analyze(args) -> int:
+    try:
+        settings = _analysis_settings(args)
+    except ValueError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
+    bags, errors = analyze.expand_inputs(args.bags)
+    try:
+        with tqdm(total=len(bags), desc="bags", unit="bag", file=sys.stderr) as bar:
+            result = analyze.analyze(
+                bags, args.out, settings, args.group, lambda _: bar.update(1), errors=errors
+            )
+    except analyze.AnalysisError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
+    for line in result.errors:
+        print(line, file=sys.stderr)
+    for line in result.warnings:
+        print(f"warning: {line}", file=sys.stderr)
+    analysed = len({m.bag for m in result.metrics})
+    print(f"{len(result.metrics)} grasps from {analysed} bags; report: {result.report}")
+    if not result.metrics and not result.errors:
+        print("error: nothing analysed", file=sys.stderr)
+    return 1 if result.errors or not result.metrics else 0
 
 
 def _campaign(args) -> int:
@@ -243,6 +283,32 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--format", choices=("png", "pdf", "svg"), default="png")
     a.add_argument("--group", help="regex on the bag name whose first group names the group")
     a.add_argument("--no-grasp-figures", action="store_true", help="only the comparison")
+    a.add_argument(
+        "--window",
+        type=_window,
+        metavar="START:END",
+        help="s since each goal: measure only within it (e.g. 0:14, a goal step before pushes)",
+    )
+    a.add_argument(
+        "--joints",
+        help="the controlled joints (j1,j2), or which joint carries each sensor "
+        "(left=j1,right=j2), where the recording has no grasp state",
+    )
+    a.add_argument(
+        "--controller-config",
+        type=Path,
+        help="the controller's YAML (its `joints`), e.g. config/tiago_gripper_controllers.yaml",
+    )
+    a.add_argument(
+        "--reader",
+        choices=("auto", "compiled", "rosbags"),
+        default="auto",
+        help="the bag reader (auto: the compiled one where it was built)",
+    )
+    a.add_argument("--urdf", type=Path, help="the robot's URDF: joints plotted in mm or deg")
+    a.add_argument(
+        "--export", choices=("csv",), help="also write each grasp's time series to series/"
+    )
     for f, default in TopicNames().__dict__.items():
         a.add_argument(f"--topic-{f.replace('_', '-')}", dest=f"topic_{f}", default=default)
     return parser

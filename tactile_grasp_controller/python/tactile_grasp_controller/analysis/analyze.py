@@ -1,56 +1,81 @@
 """`tactile-grasp analyze`: bags in, per-grasp metrics, group tables and figures out. A bag
-that cannot be analysed is reported in one line and skipped; the others go on.
+that cannot be analysed is reported in one line and contributes nothing; the others go on.
 
-Bags, and the parts of a long bag (split at goals), are analysed by one process per core;
-each holds one grasp at a time, so memory does not grow with the length of a recording.
+Recordings (a bag, or the parts of one split by `rosbag record --split` given together) are
+analysed by one process per core; each holds one grasp at a time, so memory does not grow with
+the length of a recording. Without the compiled reader, a long bag is also split at goals
+across the workers.
 """
 
 from __future__ import annotations
 
 import os
 import re
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from tactile_grasp_controller.analysis import figures, grasp_metrics, tables
+from tactile_grasp_controller.analysis import (
+    column_batches,
+    figures,
+    grasp_metrics,
+    series,
+    tables,
+)
 from tactile_grasp_controller.analysis.recording import (
     DEFAULT_TOPICS,
     WHOLE,
     BagError,
+    JointMap,
     Part,
     TopicNames,
     goal_times,
     read_grasps,
 )
 
-SPLIT_BYTES = 50e6  # bags larger than this are split at goals across the workers
+NO_JOINT_MAP = JointMap()
+SPLIT_BYTES = 50e6  # without the compiled reader, bags larger than this are split at goals
+SPLIT_NAME = re.compile(r"^(?P<prefix>.+)_(?P<number>\d+)\.bag$")  # rosbag record --split
+
+
+class AnalysisError(RuntimeError):
+    """Nothing can be analysed (the output folder, no bags): one line."""
 
 
 @dataclass
 class Analysis:
     metrics: list[grasp_metrics.GraspMetrics] = field(default_factory=list)
+    segments: list[grasp_metrics.SegmentMeasures] = field(default_factory=list)
     errors: list[str] = field(default_factory=list)  # one line per bad bag
+    warnings: list[str] = field(default_factory=list)  # one line per grasp cut short
     figures: list[Path] = field(default_factory=list)
+    series: list[Path] = field(default_factory=list)
     report: Path | None = None
 
 
 @dataclass
-class _Settings:
-    topics: TopicNames
-    threshold: float
-    goal: float | None
-    fmt: str
-    folder: Path
-    grasp_figures: bool
+class Settings:
+    topics: TopicNames = DEFAULT_TOPICS
+    threshold: float = grasp_metrics.NOISE_THRESHOLD
+    goal: float | None = None
+    fmt: str = "png"
+    grasp_figures: bool = True
+    window: tuple[float | None, float | None] | None = None
+    joints: JointMap = NO_JOINT_MAP
+    joint_kinds: dict[str, str] | None = None
+    export: bool = False
+    compiled: bool | None = None  # the bag reader: None, the compiled one where it was built
 
 
 @dataclass
 class _PartResult:
     metrics: list = field(default_factory=list)
+    segments: list = field(default_factory=list)
     figures: list = field(default_factory=list)
+    series: list = field(default_factory=list)
     traces: list = field(default_factory=list)  # (index into metrics, t, mean force)
+    warnings: list = field(default_factory=list)
     error: str | None = None
 
 
@@ -58,23 +83,74 @@ def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
 
 
-def _analyze_part(bag: Path, part: Part, settings: _Settings) -> _PartResult:
+def recordings(bags: Sequence[Path]) -> list[list[Path]]:
+    """The bags as recordings: the parts of a split recording (prefix_0.bag, prefix_1.bag,
+    ...) given together are one recording, in their order; every other bag is its own."""
+    out: list[list[Path]] = []
+    split: dict[tuple[Path, str], list[tuple[int, Path]]] = {}
+    for bag in bags:
+        match = SPLIT_NAME.match(bag.name)
+        if match and bag.is_file():
+            key = (bag.parent, match["prefix"])
+            if key not in split:
+                split[key] = []
+                out.append([])  # its place, filled below
+            split[key].append((int(match["number"]), bag))
+        else:
+            out.append([bag])
+    groups = iter(sorted(parts) for parts in split.values())
+    return [r if r else [p for _, p in next(groups)] for r in out]
+
+
+def _cut_warnings(bags: list[Path], grasp) -> list[str]:
+    """A grasp the recording's end cut short; streams before the first goal, the rest of a
+    grasp begun in an earlier part of a split recording."""
+    name = " + ".join(str(b) for b in bags)
+    out = []
+    if grasp.ended_by == "end of bag":
+        hint = ""
+        if SPLIT_NAME.match(bags[-1].name):
+            hint = "; the next part of a split recording? give all its parts together"
+        out.append(
+            f"{name}: grasp {grasp.index} cut by the end of the recording ({grasp.status}){hint}"
+        )
+    if grasp.unclaimed_before > 0 and SPLIT_NAME.match(bags[0].name):
+        out.append(
+            f"{name}: {grasp.unclaimed_before:.2f} s recorded before its first goal, not "
+            "analysed: the rest of a grasp from the previous part of a split recording? give "
+            "all its parts together"
+        )
+    return out
+
+
+def _analyze_part(bags: list[Path], part: Part, settings: Settings, folder: Path) -> _PartResult:
     result = _PartResult()
     try:
-        for grasp in read_grasps(bag, settings.topics, part):
+        for grasp in read_grasps(bags, settings.topics, part, settings.joints, settings.compiled):
+            if settings.window is not None:
+                grasp = grasp.window(*settings.window)
             e, m = grasp_metrics.measure(grasp, settings.threshold, settings.goal)
             result.metrics.append(m)
+            result.segments += grasp_metrics.segment_measures(grasp, e, settings.goal)
+            result.warnings += _cut_warnings(bags, grasp)
+            stem = f"{_safe(bags[0].name.removesuffix('.bag'))}_grasp{grasp.index}"
+            if settings.export:
+                result.series += series.export(grasp, folder / "series", stem)
             if not m.contact:
                 continue
             if settings.grasp_figures:
-                name = f"{_safe(bag.name.removesuffix('.bag'))}_grasp{grasp.index}.{settings.fmt}"
-                result.figures.append(
-                    figures.figure_grasp(
-                        grasp, e, settings.folder / name, settings.threshold, settings.goal
-                    )
+                fig = figures.figure_grasp(
+                    grasp,
+                    e,
+                    settings.threshold,
+                    settings.goal,
+                    joint_kinds=settings.joint_kinds,
                 )
+                path = folder / "figures" / f"{stem}.{settings.fmt}"
+                result.figures.append(figures.save(fig, path))
             if grasp.tactile.size:
-                t, f = figures.thin(grasp.tactile_t, grasp.tactile.mean(axis=1))
+                during = grasp.tactile_t <= grasp.end
+                t, f = figures.thin(grasp.tactile_t[during], grasp.tactile[during].mean(axis=1))
                 result.traces.append((len(result.metrics) - 1, t, f))
     except BagError as error:
         result.error = str(error)
@@ -85,11 +161,24 @@ def _is_long(bag: Path) -> bool:
     return bag.is_file() and bag.stat().st_size >= SPLIT_BYTES
 
 
-def _parts(bag: Path, topics: TopicNames, workers: int, pool=None) -> list[Part]:
-    """The whole bag, or for a long one about two parts per worker, split at goals. The goals
-    are listed in `pool` when given, so that this process never holds the bag's index."""
-    if workers < 2 or not _is_long(bag):
+def _parts(
+    recording: list[Path],
+    topics: TopicNames,
+    workers: int,
+    pool=None,
+    settings_compiled: bool | None = None,
+) -> list[Part]:
+    """The whole recording, or, for one long bag read without the compiled reader, about two
+    parts per worker split at goals (listed in `pool` when given, so that this process never
+    holds the bag's index)."""
+    if (
+        workers < 2
+        or len(recording) != 1
+        or not _is_long(recording[0])
+        or (settings_compiled is not False and column_batches.compiled_reader_available())
+    ):
         return [WHOLE]
+    bag = recording[0]
     try:
         times = pool.submit(goal_times, bag, topics).result() if pool else goal_times(bag, topics)
     except BagError:
@@ -108,76 +197,112 @@ def _parts(bag: Path, topics: TopicNames, workers: int, pool=None) -> list[Part]
     ]
 
 
+def prepare_output(out: Path) -> Path:
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise AnalysisError(f"--out {out}: a file, not a folder")
+    try:
+        (out / "figures").mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise AnalysisError(f"--out {out}: {error.strerror or error}") from error
+    return out
+
+
 def analyze(
     bags: Iterable[Path],
     out: Path,
-    topics: TopicNames = DEFAULT_TOPICS,
-    threshold: float = grasp_metrics.NOISE_THRESHOLD,
-    goal: float | None = None,
-    fmt: str = "png",
+    settings: Settings | None = None,
     group_pattern: str | None = None,
-    grasp_figures: bool = True,
     on_bag: Callable[[Path], None] | None = None,
     workers: int | None = None,
+    errors: Sequence[str] = (),
 ) -> Analysis:
-    out = Path(out)
-    (out / "figures").mkdir(parents=True, exist_ok=True)
-    settings = _Settings(topics, threshold, goal, fmt, out / "figures", grasp_figures)
+    """Analyses the bags into `out` (analysis.md, grasps.csv, segments.csv, summary.csv,
+    figures/, series/ with `settings.export`). `errors`: lines about inputs already found
+    bad (they go into the report). Raises AnalysisError when `out` cannot be written."""
+    settings = settings or Settings()
+    out = prepare_output(out)
     workers = workers or os.cpu_count() or 1
-    bags = [Path(b) for b in bags]
-    parallel = workers > 1 and (len(bags) > 1 or any(_is_long(b) for b in bags))
+    runs = recordings([Path(b) for b in bags])
+    long = any(_is_long(b) for r in runs for b in r)
+    compiled = settings.compiled is not False and column_batches.compiled_reader_available()
+    parallel = workers > 1 and (len(runs) > 1 or (long and not compiled))
     pool = ProcessPoolExecutor(max_workers=workers) if parallel else None
-    jobs = [(bag, part) for bag in bags for part in _parts(bag, topics, workers, pool)]
-    remaining = {bag: sum(1 for b, _ in jobs if b == bag) for bag in bags}
+    jobs = [
+        (r, part)
+        for r in runs
+        for part in _parts(r, settings.topics, workers, pool, settings.compiled)
+    ]
+    remaining = {tuple(r): sum(1 for j, _ in jobs if j == r) for r in runs}
 
-    def done(bag):
-        remaining[bag] -= 1
-        if on_bag and remaining[bag] == 0:
-            on_bag(bag)
+    def done(recording):
+        remaining[tuple(recording)] -= 1
+        if on_bag and remaining[tuple(recording)] == 0:
+            for bag in recording:
+                on_bag(bag)
 
     if pool is not None:
         with pool:
-            futures = [pool.submit(_analyze_part, bag, part, settings) for bag, part in jobs]
+            futures = [pool.submit(_analyze_part, r, p, settings, out) for r, p in jobs]
             results = []
-            for (bag, _), future in zip(jobs, futures, strict=True):
+            for (r, _), future in zip(jobs, futures, strict=True):
                 results.append(future.result())
-                done(bag)
+                done(r)
     else:
         results = []
-        for bag, part in jobs:
-            results.append(_analyze_part(bag, part, settings))
-            done(bag)
+        for r, part in jobs:
+            results.append(_analyze_part(r, part, settings, out))
+            done(r)
 
-    result = Analysis()
+    result = Analysis(errors=list(errors))
+    failed = {tuple(r) for (r, _), part in zip(jobs, results, strict=True) if part.error}
     key = tables.grouper(group_pattern)
     traces: dict[str, list] = {}
-    failed = set()
-    for (bag, _), part in zip(jobs, results, strict=True):
+    reported = set()
+    for (r, _), part in zip(jobs, results, strict=True):
+        if tuple(r) in failed:  # nothing of a bad bag in the tables, nor its files
+            for path in part.figures + part.series:
+                path.unlink(missing_ok=True)
+            if part.error and tuple(r) not in reported:
+                reported.add(tuple(r))
+                result.errors.append(part.error)
+            continue
         for index, t, f in part.traces:
             traces.setdefault(key(part.metrics[index]), []).append((t, f))
         result.metrics += part.metrics
+        result.segments += part.segments
         result.figures += part.figures
-        if part.error and bag not in failed:
-            failed.add(bag)
-            result.errors.append(part.error)
-    return _write_report(result, out, traces, threshold, fmt, key)
+        result.series += part.series
+        result.warnings += part.warnings
+    return _write_report(result, out, traces, settings, key)
 
 
-def _write_report(result: Analysis, out: Path, traces, threshold, fmt, key) -> Analysis:
+def _write_report(result: Analysis, out: Path, traces, settings: Settings, key) -> Analysis:
     summary = tables.summary(result.metrics, key)
     columns = tables.used_columns(result.metrics)
     tables.write_grasps_csv(result.metrics, out / "grasps.csv")
+    tables.write_rows_csv(
+        result.segments,
+        out / "segments.csv",
+        list(grasp_metrics.SegmentMeasures.__dataclass_fields__),
+    )
     tables.write_summary_csv(summary, out / "summary.csv")
     parts = ["# Grasp analysis", ""]
+    window = ""
+    if settings.window is not None:
+        lo, hi = settings.window
+        window = f" Window: {lo or 0:g} s to {'the end' if hi is None else f'{hi:g} s'}."
     parts += [
-        f"{len(result.metrics)} grasps from the bags; groups: mean ± std over the "
-        f"grasps with contact. f_theta {threshold:g} N.",
+        f"{len(result.metrics)} grasps analysed; groups: mean ± std over the grasps with "
+        f"contact (n where a measure is missing from some). f_theta {settings.threshold:g} N."
+        + window,
         "",
     ]
     parts += [tables.summary_markdown(summary, columns), ""]
     if traces:
-        comparison = figures.figure_comparison(
-            traces, out / "figures" / f"comparison.{fmt}", threshold
+        comparison = figures.save(
+            figures.figure_comparison(traces, settings.threshold),
+            out / "figures" / f"comparison.{settings.fmt}",
         )
         result.figures.append(comparison)
         parts += [f"![comparison]({comparison.relative_to(out)})", ""]
@@ -185,11 +310,35 @@ def _write_report(result: Analysis, out: Path, traces, threshold, fmt, key) -> A
     if without:
         parts += [
             "Grasps without contact (releases, empty closes): "
-            + ", ".join(f"{Path(m.bag).name}#{m.grasp}" for m in without),
+            + ", ".join(f"{Path(m.bag).name}#{m.grasp} ({m.status})" for m in without),
             "",
         ]
+    if result.warnings:
+        parts += ["## Grasps cut short", ""] + [f"- {w}" for w in result.warnings] + [""]
     if result.errors:
-        parts += ["## Bags that could not be analysed", ""] + [f"- {e}" for e in result.errors]
+        parts += ["## Inputs that could not be analysed", ""] + [f"- {e}" for e in result.errors]
     result.report = out / "analysis.md"
-    result.report.write_text("\n".join(parts) + "\n")
+    result.report.write_text("\n".join(parts).rstrip("\n") + "\n")
     return result
+
+
+def expand_inputs(paths: Sequence[Path]) -> tuple[list[Path], list[str]]:
+    """Bag files from files and folders, and one line for each input that is not one: a
+    folder without bags, a ROS 2 bag (its folder, .db3 or .mcap), an unfinished .bag.active."""
+    bags, errors = [], []
+    for path in map(Path, paths):
+        if not path.is_dir():
+            bags.append(path)  # read_grasps names whatever is wrong with it
+            continue
+        if (path / "metadata.yaml").exists():
+            errors.append(f"{path}: a ROS 2 bag: not supported (record with ROS 1's rosbag)")
+            continue
+        found = sorted(path.glob("*.bag"))
+        others = sorted(
+            p for pattern in ("*.bag.active", "*.db3", "*.mcap") for p in path.glob(pattern)
+        )
+        others += sorted(p for p in path.iterdir() if p.is_dir() and (p / "metadata.yaml").exists())
+        bags += found + others  # the others are reported by check_path, one line each
+        if not found and not others:
+            errors.append(f"{path}: no bags in it (*.bag)")
+    return bags, errors

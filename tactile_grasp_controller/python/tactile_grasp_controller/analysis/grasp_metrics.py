@@ -10,14 +10,16 @@ Measures: time from the goal to the first contact; the travel of the first-touch
 joint between its contact and force closure (what pushes an object when nothing measures it);
 on the forces smoothed over 50 ms: peak, rise time (10 % to 90 % of the goal after closure),
 overshoot, 5 % settling time after closure, and the steady-state error's mean and standard
-deviation over the last second before the goal's end (on the raw forces). With the
-simulation's ground truth: the object's displacement, its diameter at rest and as held. After
-each change of the goal within a grasp (HOLD mode, a service call): the overshoot and the
-settling time of the new goal.
+deviation over the last second before the goal's end (on the raw forces), all against the goal
+of the segment in which force closure came and within that segment. With the simulation's
+ground truth: the object's displacement, its diameter at rest and as held. After each change
+of the goal within a grasp (HOLD mode, a service call): the overshoot and the settling time of
+the new goal, judged until the next change (`segment_measures`: every segment's own row).
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import asdict, dataclass
 
@@ -49,16 +51,24 @@ class GraspEvents:
 class GraspMetrics:
     bag: str
     grasp: int
+    goal_id: str  # actionlib's goal id ("" for a trajectory on the command topic)
+    start: float  # s, bag time of the goal
+    goal_stamp: float  # s, the goal's header stamp (NaN: none)
+    duration: float  # s, from the goal to its result, the next goal or the recording's end
+    status: str  # succeeded, preempted, aborted, ... (actionlib), unfinished, no result, command
+    result_code: int | None  # FollowJointTrajectoryResult error_code
+    result_text: str  # the status text and error_string
+    ended_by: str  # result, next goal, end of bag
     controller: str
     contact: bool
     time_to_first_contact: float  # s; NaN without contact, likewise below
-    travel_after_first_contact: float  # m
+    travel_after_first_contact: float  # m (or rad): the first-touching sensor's joint
     peak_force: float  # N
-    goal_force: float  # N
+    goal_force: float  # N, of the goal segment in which force closure came
     rise_time: float  # s
     overshoot: float  # fraction of the goal
     settling_time: float  # s after force closure
-    steady_error_mean: float  # N, force - goal
+    steady_error_mean: float  # N, force - goal, the last second of that segment
     steady_error_std: float  # N
     step_overshoot: float  # fraction, the largest after a goal change within the grasp
     step_settling: float  # s, the longest after a goal change
@@ -97,13 +107,60 @@ def _onset(t: np.ndarray, mask: np.ndarray) -> float | None:
     return float(t[rises[0]]) if rises.size else None
 
 
-def goal_forces(grasp: Grasp, default: float | None) -> np.ndarray | None:
-    """The goal per sensor: the controller's (at the end), else `default` for all."""
+@dataclass
+class GoalSegment:
+    """A stretch of a grasp with one goal: from a change of the goal (or the goal) to the
+    next change (or the grasp's end)."""
+
+    start: float  # s since the goal
+    end: float
+    goals: np.ndarray  # N per sensor
+    last: bool = True  # no change of the goal after it
+
+    @property
+    def judged_until(self) -> float:
+        """The end, less half the smoothing before a change: the moving average there
+        already sees the next goal's response."""
+        return self.end if self.last else max(self.start, self.end - SMOOTHING / 2)
+
+
+def goal_segments(grasp: Grasp, default: float | None = None) -> list[GoalSegment]:
+    """The controller's goal segments (its grasp state), else one of `default` for all."""
     if grasp.goal_force is not None and grasp.goal_force.size:
-        return grasp.goal_force[-1]
-    if default is not None:
-        return np.full(len(grasp.sensors), default)
-    return None
+        goal = grasp.goal_force
+        same = np.isclose(goal[1:], goal[:-1], rtol=0.0, atol=0.0, equal_nan=True)
+        changes = np.flatnonzero(~same.all(axis=1)) + 1
+        starts = [0, *changes.tolist()]
+        times = [0.0] + [float(grasp.state_t[i]) for i in changes] + [grasp.end]
+        segments = [
+            GoalSegment(times[k], max(times[k], times[k + 1]), goal[i])
+            for k, i in enumerate(starts)
+            if times[k] <= grasp.end
+        ]
+        for segment in segments[:-1]:
+            segment.last = False
+        return segments
+    if default is not None and grasp.sensors:
+        return [GoalSegment(0.0, grasp.end, np.full(len(grasp.sensors), default))]
+    return []
+
+
+def segment_at(segments: list[GoalSegment], t: float | None) -> GoalSegment | None:
+    """The segment in which `t` lies (the first one before it begins)."""
+    if not segments:
+        return None
+    if t is None:
+        return segments[0]
+    for segment in segments:
+        if segment.start <= t < segment.end:
+            return segment
+    return segments[-1] if t >= segments[-1].start else segments[0]
+
+
+def goal_forces(grasp: Grasp, default: float | None) -> np.ndarray | None:
+    """The goal per sensor of the first segment (the goal the grasp was sent with)."""
+    segments = goal_segments(grasp, default)
+    return segments[0].goals if segments else None
 
 
 @dataclass
@@ -136,22 +193,52 @@ def events(
         above = grasp.tactile > threshold
         first = [_onset(grasp.tactile_t, above[:, s]) for s in range(n)]
         closure = None if None in first else max(first)
-    goals = goal_forces(grasp, goal)
+    segment = segment_at(goal_segments(grasp, goal), closure)
     reached = None
     forces = forces or GoalForces.of(grasp)
-    if goals is not None and forces.t.size:
-        within = (np.abs(forces.smooth - goals) <= REACHED_TOLERANCE).all(axis=1)
-        reached = _first(forces.t, within & (forces.t >= (closure or 0.0)))
+    if segment is not None and forces.t.size:
+        within = (np.abs(forces.smooth - segment.goals) <= REACHED_TOLERANCE).all(axis=1)
+        during = (forces.t >= (closure or 0.0)) & (forces.t <= segment.judged_until)
+        reached = _first(forces.t, within & during)
     return GraspEvents(first, closure, reached, grasp.end)
 
 
-def _interp_joint(grasp: Grasp, joint: int, t: float) -> float:
-    return float(np.interp(t, grasp.joint_t, grasp.joint_position[:, joint]))
+def _joint_at(grasp: Grasp, joint: int, t: float) -> float:
+    """The joint's position at `t`, over the samples that have it (two publishers of
+    different joints on /joint_states leave NaN in each other's rows)."""
+    values = grasp.joint_position[:, joint]
+    known = np.isfinite(values)
+    if not known.any():
+        return math.nan
+    return float(np.interp(t, grasp.joint_t[known], values[known]))
+
+
+def travel_after_first_contact(grasp: Grasp, e: GraspEvents) -> float:
+    """How far the first-touching sensor's joint moved between its contact and force closure;
+    NaN when no joint is known to carry that sensor."""
+    if e.first is None or e.force_closure is None or grasp.joint_t is None:
+        return math.nan
+    sensor = int(np.nanargmin([t if t is not None else np.inf for t in e.first_contact]))
+    joint = grasp.sensor_joints[sensor] if sensor < len(grasp.sensor_joints) else None
+    if joint is None or not grasp.joint_t.size:
+        return math.nan
+    return abs(_joint_at(grasp, joint, e.force_closure) - _joint_at(grasp, joint, e.first))
+
+
+def _nan_if_none(x) -> float:
+    return math.nan if x is None else float(x)
 
 
 def measure(
-    grasp: Grasp, threshold: float = NOISE_THRESHOLD, goal: float | None = None
+    grasp: Grasp,
+    threshold: float = NOISE_THRESHOLD,
+    goal: float | None = None,
+    window: tuple[float | None, float | None] | None = None,
 ) -> tuple[GraspEvents, GraspMetrics]:
+    """The events and measures of one grasp; `window` (s since the goal): only the data in
+    it, as `--window`."""
+    if window is not None:
+        grasp = grasp.window(*window)
     forces = GoalForces.of(grasp)
     e = events(grasp, threshold, goal, forces)
     nan = math.nan
@@ -180,25 +267,41 @@ def measure(
     contact = e.first is not None
     if contact:
         values["time_to_first_contact"] = e.first
-        finger = int(np.nanargmin([t if t is not None else np.inf for t in e.first_contact]))
-        # The first sensor's finger: sensor k on joint k when a gripper has one per finger.
-        if e.force_closure is not None and grasp.joint_t.size and finger < len(grasp.joints):
-            values["travel_after_first_contact"] = abs(
-                _interp_joint(grasp, finger, e.force_closure)
-                - _interp_joint(grasp, finger, e.first)
-            )
+        values["travel_after_first_contact"] = travel_after_first_contact(grasp, e)
+    segments = goal_segments(grasp, goal)
     if forces.t.size:
         values["peak_force"] = float(forces.smooth.max())
-        goals = goal_forces(grasp, goal)
-        if goals is not None and e.force_closure is not None:
+        segment = segment_at(segments, e.force_closure)
+        if segment is not None and e.force_closure is not None:
             values.update(
-                _force_response(forces.t, forces.smooth, forces.raw, goals, e.force_closure, e.end)
+                _force_response(
+                    forces.t,
+                    forces.smooth,
+                    forces.raw,
+                    segment.goals,
+                    e.force_closure,
+                    segment.judged_until,
+                )
             )
     steps = goal_steps(grasp, forces=forces)
     if steps:
         values["step_overshoot"] = max(step.overshoot for step in steps)
         values["step_settling"] = max(step.settling for step in steps)
-    metrics = GraspMetrics(str(grasp.bag), grasp.index, grasp.controller, contact, **values)
+    metrics = GraspMetrics(
+        str(grasp.bag),
+        grasp.index,
+        grasp.goal_id,
+        grasp.start,
+        _nan_if_none(grasp.goal_stamp),
+        grasp.end,
+        grasp.status,
+        grasp.result,
+        grasp.result_text,
+        grasp.ended_by,
+        grasp.controller,
+        contact,
+        **values,
+    )
     return e, metrics
 
 
@@ -240,18 +343,83 @@ def goal_steps(
     smoothed measured forces, each judged until the next change, `until` or the end."""
     if grasp.goal_force is None or grasp.state_t.size < 2 or not grasp.tactile.size:
         return []
-    changes = np.flatnonzero((np.diff(grasp.goal_force, axis=0) != 0).any(axis=1)) + 1
-    times = [float(grasp.state_t[i]) for i in changes]
+    segments = goal_segments(grasp)
     forces = forces or GoalForces.of(grasp)
     last = grasp.end if until is None else min(until, grasp.end)
     steps = []
-    for k, i in enumerate(changes):
-        stop = min(times[k + 1], last) if k + 1 < len(times) else last
-        goals = grasp.goal_force[i]
-        rising = bool((goals >= grasp.goal_force[i - 1]).all())
-        overshoot, settling = step_response(forces.t, forces.smooth, goals, times[k], stop, rising)
-        steps.append(GoalStep(times[k], float(np.mean(goals)), overshoot, settling))
+    for before, segment in itertools.pairwise(segments):
+        if segment.start > last:
+            break
+        rising = bool((segment.goals >= before.goals).all())
+        overshoot, settling = step_response(
+            forces.t,
+            forces.smooth,
+            segment.goals,
+            segment.start,
+            min(segment.judged_until, last),
+            rising,
+        )
+        steps.append(GoalStep(segment.start, float(np.mean(segment.goals)), overshoot, settling))
     return steps
+
+
+@dataclass
+class SegmentMeasures:
+    """One row of segments.csv: a goal segment's response."""
+
+    bag: str
+    grasp: int
+    goal_id: str
+    segment: int
+    start: float  # s since the goal
+    end: float
+    goal_force: float  # N, mean over the sensors
+    overshoot: float  # fraction of the goal: after force closure in the first segment
+    settling_time: float  # s after the segment's start (the first: after force closure)
+    steady_error_mean: float  # N, the segment's last second
+    steady_error_std: float  # N
+
+    def row(self) -> dict:
+        return asdict(self)
+
+
+def segment_measures(
+    grasp: Grasp, e: GraspEvents, goal: float | None = None, forces: GoalForces | None = None
+) -> list[SegmentMeasures]:
+    """Each goal segment's overshoot, settling and steady error (the first one from force
+    closure on; none before force closure)."""
+    if e.force_closure is None:
+        return []
+    forces = forces or GoalForces.of(grasp)
+    rows = []
+    segments = goal_segments(grasp, goal)
+    for k, segment in enumerate(segments):
+        if segment.end <= e.force_closure:
+            continue
+        begin = max(segment.start, e.force_closure)
+        rising = k == 0 or bool((segment.goals >= segments[k - 1].goals).all())
+        until = segment.judged_until
+        overshoot, settling = step_response(
+            forces.t, forces.smooth, segment.goals, begin, until, rising
+        )
+        steady = (forces.t >= max(begin, until - STEADY_WINDOW)) & (forces.t <= until)
+        error = (forces.raw[steady] - segment.goals).ravel()
+        rows.append(
+            SegmentMeasures(
+                str(grasp.bag),
+                grasp.index,
+                grasp.goal_id,
+                k,
+                segment.start,
+                segment.end,
+                float(np.mean(segment.goals)),
+                overshoot,
+                settling,
+                float(error.mean()) if error.size else math.nan,
+                float(error.std(ddof=1)) if error.size > 1 else math.nan,
+            )
+        )
+    return rows
 
 
 def _slowest(times: list[float | None]) -> float:

@@ -32,10 +32,12 @@ class Header:
 
 @dataclass
 class GraspStateFields:
+    header: Header
     sensor_names: list[str]
     contact: bytes
     goal: tuple[float, ...]
     force: tuple[float, ...]
+    joint_names: list[str]
     force_closure: bool
     outcome: int
 
@@ -78,6 +80,7 @@ def _skip_doubles(raw: bytes, at: int) -> int:
 
 
 def grasp_state(raw: bytes) -> GraspStateFields:
+    sec, nanosec = _STAMP.unpack_from(raw, 4)
     at = _skip_string(raw, 12)  # seq, stamp; frame_id
     names, at = _strings(raw, at)
     _, at = _bytes(raw, at)  # sensor_phase
@@ -86,12 +89,21 @@ def grasp_state(raw: bytes) -> GraspStateFields:
     force, at = _doubles(raw, at)
     goal, at = _doubles(raw, at)
     at = _skip_doubles(raw, at)  # error
-    _, at = _strings(raw, at)  # joint_names
+    joint_names, at = _strings(raw, at)
     _, at = _bytes(raw, at)  # joint_phase
     at = _skip_doubles(raw, _skip_doubles(raw, at))  # command, delta
     force_closure = raw[at] != 0
     outcome = raw[at + 1 + 8 + 1]  # after closure_margin and closure_pending
-    return GraspStateFields(names, contact, goal, force, force_closure, outcome)
+    return GraspStateFields(
+        Header(Stamp(sec, nanosec)),
+        names,
+        contact,
+        goal,
+        force,
+        joint_names,
+        force_closure,
+        outcome,
+    )
 
 
 def tactile_forces(raw: bytes) -> TactileFields:
@@ -113,6 +125,11 @@ def _digests() -> dict[str, str]:
         messages.own_type(name): store.generate_msgdef(messages.own_type(name), ros_version=1)[1]
         for name in DECODERS
     }
+
+
+def digest(msgtype: str) -> str | None:
+    """The md5 of one of this package's definitions with a direct decoder, else None."""
+    return _digests().get(msgtype)
 
 
 def decoder_for(msgtype: str, digest: str):

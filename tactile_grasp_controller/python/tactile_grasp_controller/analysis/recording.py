@@ -1,26 +1,44 @@
-"""Streams a ROS 1 bag into the grasps it contains, with rosbags (no ROS installation).
+"""A ROS 1 bag (or the parts of a split recording) into the grasps it contains.
 
 A grasp begins with a goal (an action goal, or a trajectory on the command topic) and ends at
-the goal's result, at the next goal, or at the end of the bag. Only the numbers the analysis
-needs are kept, one grasp at a time, so memory is bounded by the longest grasp, not by the bag.
+its own result, matched by goal id, or at the next goal (a preemption, whose result comes just
+after), or at the end of the recording. Joints and sensors are matched by name, never by
+position: the controlled joints are the grasp state's, else the ones given (`JointMap`, from
+`--joints` or the controller's YAML), else the goal trajectory's. The streams come as numpy
+columns (`column_batches`); only one grasp is held at a time, so memory is bounded by the
+longest grasp, not by the recording.
 """
 
 from __future__ import annotations
 
-import functools
-from collections.abc import Callable, Iterable, Iterator
-from dataclasses import dataclass, field
+import re
+from collections import deque
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
-from rosbags.highlevel import AnyReader
 
-from tactile_grasp_controller import messages
-from tactile_grasp_controller.analysis import own_messages
+from tactile_grasp_controller.analysis import column_batches
+from tactile_grasp_controller.analysis.column_batches import KINDS, BagError, Names
 
+__all__ = ["BagError", "Grasp", "JointMap", "Part", "TopicNames", "goal_times", "read_grasps"]
 
-class BagError(RuntimeError):
-    """A bag that cannot be analysed; str() is one line naming the bag and the reason."""
+# actionlib_msgs/GoalStatus
+STATUS_NAMES = {
+    0: "pending",
+    1: "active",
+    2: "preempted",
+    3: "succeeded",
+    4: "aborted",
+    5: "rejected",
+    6: "preempting",
+    7: "recalling",
+    8: "recalled",
+    9: "lost",
+}
+RESULT_WAIT = 2.0  # s after a preemption that its result may still arrive
+TAIL = 1.0  # s of data kept after a result (the figures show the release begin)
 
 
 @dataclass(frozen=True)
@@ -43,37 +61,97 @@ class TopicNames:
     def result(self) -> str:
         return self.action + "/result"
 
+    def columns(self) -> dict[str, str]:
+        return {kind: getattr(self, kind) for kind in KINDS}
+
+    def others(self) -> list[str]:
+        return [self.goal, self.result, self.command, self.object]
+
 
 DEFAULT_TOPICS = TopicNames()
 
 
-class _Series:
-    """Rows of (time, values...) appended one message at a time."""
+def _tokens(name: str) -> set[str]:
+    return set(re.split(r"[^A-Za-z0-9]+", name.lower())) - {""}
 
-    def __init__(self):
-        self.t: list[float] = []
-        self.rows: list = []
 
-    def add(self, t: float, row) -> None:
-        self.t.append(t)
-        self.rows.append(row)
+@dataclass(frozen=True)
+class JointMap:
+    """The controlled joints and which one carries each sensor, when the recording does not say.
 
-    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
-        return np.asarray(self.t, dtype=float), np.asarray(self.rows, dtype=float)
+    joints: the controller's joints (empty: the grasp state's, else the goal's).
+    sensor_joint: (sensor, joint) pairs; a sensor not listed is on the one controlled joint
+    whose name holds the sensor's name as a word (left -> gripper_left_finger_joint)."""
+
+    joints: tuple[str, ...] = ()
+    sensor_joint: tuple[tuple[str, str], ...] = ()
+
+    @classmethod
+    def parse(cls, text: str) -> JointMap:
+        """'j1,j2' (the controlled joints) or 'left=j1,right=j2' (sensors on joints)."""
+        items = [item.strip() for item in text.split(",") if item.strip()]
+        if not items:
+            raise ValueError("--joints: no joint named")
+        pairs = [tuple(part.strip() for part in item.split("=", 1)) for item in items]
+        if all(len(p) == 2 and all(p) for p in pairs):
+            return cls(tuple(j for _, j in pairs), tuple(pairs))
+        if any("=" in item for item in items):
+            raise ValueError(f"--joints {text!r}: use j1,j2 or sensor=joint,sensor=joint")
+        return cls(tuple(items))
+
+    @classmethod
+    def from_controller_yaml(cls, path: Path) -> JointMap:
+        """The `joints` (and the sensors' names) of a controller's YAML: the grasp parameters
+        (config/tiago_gripper.yaml) or a controller_manager file (tiago_gripper_controllers)."""
+        import yaml
+
+        def find(node):
+            if isinstance(node, dict):
+                if isinstance(node.get("joints"), list):
+                    return node
+                for value in node.values():
+                    found = find(value)
+                    if found is not None:
+                        return found
+            return None
+
+        try:
+            data = yaml.safe_load(Path(path).read_text())
+        except (OSError, yaml.YAMLError) as error:
+            raise ValueError(f"{path}: {str(error).splitlines()[0]}") from error
+        node = find(data)
+        if node is None:
+            raise ValueError(f"{path}: no `joints` list in it")
+        return cls(tuple(str(j) for j in node["joints"]))
+
+    def joint_of(self, sensor: str, joints: Sequence[str]) -> str | None:
+        for s, j in self.sensor_joint:
+            if s == sensor:
+                return j
+        words = _tokens(sensor)
+        matches = [j for j in joints if words and words <= _tokens(j)]
+        return matches[0] if len(matches) == 1 else None
 
 
 @dataclass
 class Grasp:
-    """One goal's worth of data; times in s since the goal, arrays as (samples, channels)."""
+    """One goal's worth of data; times in s since the goal, arrays as (samples, channels),
+    channels in the order of `sensors` or `joints` (NaN where a message lacked one)."""
 
     bag: Path
     index: int
     start: float  # s, bag time of the goal
-    end: float  # s since start: result, next goal, or end of the bag
+    end: float  # s since start: the result, the next goal, or the end of the recording
     trajectory_end: float | None  # s since start: the goal trajectory's last point
     result: int | None  # FollowJointTrajectoryResult error_code, when recorded
+    goal_id: str = ""
+    goal_stamp: float | None = None  # s, the goal's header stamp (its sender's clock)
+    status: str = "unfinished"  # actionlib's status name, or unfinished / no result / command
+    result_text: str = ""  # the status text and the result's error_string
+    ended_by: str = "end of bag"  # result, next goal, end of bag
     sensors: list[str] = field(default_factory=list)
-    joints: list[str] = field(default_factory=list)
+    joints: list[str] = field(default_factory=list)  # the controlled joints
+    sensor_joints: list[int | None] = field(default_factory=list)  # per sensor: index in joints
     tactile_t: np.ndarray = None
     tactile: np.ndarray = None  # N, measured
     joint_t: np.ndarray = None
@@ -89,10 +167,167 @@ class Grasp:
     object_position: np.ndarray = None
     rest_diameter: np.ndarray = None
     object_gap: np.ndarray = None  # m, between the fingertips
+    parts: list[Path] = field(default_factory=list)  # the bags of a split recording
+    unclaimed_before: float = 0.0  # s of streams recorded before the recording's first goal
 
     @property
     def controller(self) -> str:
         return "tactile" if self.state_t is not None and self.state_t.size else "jtc"
+
+    def window(self, begin: float | None, until: float | None) -> Grasp:
+        """This grasp with only the data in [begin, until] s since the goal, ending at `until`
+        at the latest: what `--window` measures."""
+        lo = -np.inf if begin is None else begin
+        hi = np.inf if until is None else until
+        cut = replace(self, end=min(self.end, hi))
+        for times, names in (
+            ("tactile_t", ("tactile",)),
+            ("joint_t", ("joint_position",)),
+            ("desired_t", ("desired",)),
+            ("state_t", ("contact", "goal_force", "force_closure", "outcome")),
+            ("object_t", ("object_position", "rest_diameter", "object_gap")),
+        ):
+            t = getattr(self, times)
+            if t is None:
+                continue
+            keep = (t >= lo) & (t <= hi)
+            setattr(cut, times, t[keep])
+            for name in names:
+                setattr(cut, name, getattr(self, name)[keep])
+        return cut
+
+
+def _by_name(columns, key: str, name_lists, order: Sequence[str]) -> np.ndarray:
+    """The `key` matrix of some columns with its channels in `order`, NaN where missing."""
+    values = columns[key]
+    n = values.shape[0]
+    fill = False if values.dtype == bool else np.nan
+    out = np.full((n, len(order)), fill, dtype=values.dtype if values.dtype == bool else float)
+    for u in np.unique(columns["names"]):
+        names = name_lists[u]
+        rows = np.flatnonzero(columns["names"] == u)
+        for j, name in enumerate(order):
+            if name in names:
+                k = names.index(name)
+                if k < values.shape[1]:
+                    out[rows, j] = values[rows, k]
+    return out
+
+
+class _Builder:
+    def __init__(self, bag: Path, index: int, start_ns: int, goal, on_command: bool):
+        self.bag, self.index, self.start_ns = bag, index, start_ns
+        trajectory = goal if on_command else goal.goal.trajectory
+        points = trajectory.points if trajectory is not None else []
+        self.trajectory_end = _seconds(points[-1].time_from_start) if points else None
+        self.goal_joints = list(trajectory.joint_names) if trajectory is not None else []
+        self.goal_id = "" if on_command else str(goal.goal_id.id)
+        self.goal_stamp = None if on_command else _seconds(goal.header.stamp) or None
+        self.on_command = on_command
+        self.result = None
+        self.status = "command" if on_command else "unfinished"
+        self.result_text = ""
+        self.end_ns: int | None = None  # of the data: result or next goal
+        self.ended_by = "end of bag"
+        self.slices = {kind: [] for kind in KINDS}
+        self.objects: list[tuple[int, object]] = []
+        self.unclaimed_before = 0.0
+
+    @property
+    def collecting_until(self) -> float:
+        if self.end_ns is None:
+            return np.inf
+        return self.end_ns + (TAIL * 1e9 if self.ended_by == "result" else 0)
+
+    def take_result(self, msg, t: int, current: bool) -> None:
+        self.result = int(msg.result.error_code)
+        self.status = STATUS_NAMES.get(int(msg.status.status), f"status {msg.status.status}")
+        texts = [str(msg.status.text), str(msg.result.error_string)]
+        self.result_text = "; ".join(text for text in texts if text)
+        if current:
+            self.end_ns, self.ended_by = t, "result"
+
+    def add(self, kind: str, columns: dict, lo: int, hi: int) -> None:
+        if hi <= lo:
+            return
+        limit = self.collecting_until
+        if np.isfinite(limit):
+            hi = lo + int(np.searchsorted(columns["t"][lo:hi], limit, side="right"))
+        if hi > lo:
+            self.slices[kind].append({c: a[lo:hi] for c, a in columns.items()})
+
+    def grasp(self, last_ns: int, names: Names, joint_map: JointMap, parts) -> Grasp:
+        end_ns = self.end_ns if self.end_ns is not None else last_ns
+        columns = {
+            kind: column_batches.merge_columns(self.slices[kind])
+            if self.slices[kind]
+            else column_batches.empty_columns()[kind]
+            for kind in KINDS
+        }
+        lists = names.lists
+        state, tactile = columns["grasp_state"], columns["tactile"]
+        # Names: the controller's own (its grasp state), else what was given, else the goal's.
+        if state["t"].size:
+            sensors = list(lists[state["names"][0]])
+            joints = list(lists[state["joint_names"][0]]) or list(joint_map.joints)
+        else:
+            sensors = list(lists[tactile["names"][0]]) if tactile["t"].size else []
+            joints = list(joint_map.joints)
+        joints = joints or self.goal_joints
+        status = self.status
+        if status == "unfinished" and self.ended_by == "next goal":
+            status = "no result"
+        g = Grasp(
+            self.bag,
+            self.index,
+            self.start_ns * 1e-9,
+            (end_ns - self.start_ns) * 1e-9,
+            self.trajectory_end,
+            self.result,
+            goal_id=self.goal_id,
+            goal_stamp=self.goal_stamp,
+            status=status,
+            result_text=self.result_text,
+            ended_by=self.ended_by,
+            sensors=sensors,
+            joints=joints,
+            parts=list(parts),
+            unclaimed_before=self.unclaimed_before,
+        )
+        g.sensor_joints = [
+            joints.index(j) if (j := joint_map.joint_of(s, joints)) in joints else None
+            for s in sensors
+        ]
+
+        def relative(t):
+            return (t - self.start_ns) * 1e-9
+
+        if tactile["t"].size:
+            stamps = np.where(tactile["stamp"] > 0, tactile["stamp"], tactile["t"])
+            g.tactile_t = relative(stamps)
+            g.tactile = _by_name(tactile, "force", lists, sensors)
+        else:  # forces from the grasp state when only that was recorded
+            g.tactile_t = relative(state["t"])
+            g.tactile = _by_name(state, "force", lists, sensors)
+        js = columns["joint_states"]
+        g.joint_t, g.joint_position = relative(js["t"]), _by_name(js, "position", lists, joints)
+        cs = columns["controller_state"]
+        g.desired_t, g.desired = relative(cs["t"]), _by_name(cs, "desired", lists, joints)
+        if state["t"].size:
+            g.state_t = relative(state["t"])
+            g.contact = _by_name(state, "contact", lists, sensors)
+            g.goal_force = _by_name(state, "goal", lists, sensors)
+            g.force_closure = state["force_closure"].astype(bool)
+            g.outcome = state["outcome"].astype(int)
+        if self.objects:
+            g.object_t = relative(np.asarray([t for t, _ in self.objects], dtype=np.int64))
+            g.object_position = np.asarray([m.position for _, m in self.objects], dtype=float)
+            g.rest_diameter = np.asarray([m.rest_diameter for _, m in self.objects], dtype=float)
+            # `gap` is newer than the first simulated bags: NaN where it is missing.
+            g.object_gap = np.asarray(
+                [getattr(m, "gap", np.nan) for _, m in self.objects], dtype=float
+            )
+        return g
 
 
 def _seconds(stamp) -> float:
@@ -100,69 +335,6 @@ def _seconds(stamp) -> float:
     if hasattr(stamp, "nanosec"):
         return stamp.sec + stamp.nanosec * 1e-9
     return stamp.secs + stamp.nsecs * 1e-9
-
-
-_duration = _seconds
-
-
-class _Builder:
-    def __init__(self, bag: Path, index: int, start: float, trajectory):
-        self.bag, self.index, self.start = bag, index, start
-        points = trajectory.points if trajectory is not None else []
-        self.trajectory_end = _duration(points[-1].time_from_start) if points else None
-        self.result = None
-        self.end = None
-        self.sensors: list[str] = []
-        self.joints: list[str] = []
-        self.tactile, self.joint, self.desired = _Series(), _Series(), _Series()
-        self.state, self.object, self.state_force = _Series(), _Series(), _Series()
-
-    def grasp(self, end: float) -> Grasp:
-        g = Grasp(
-            self.bag,
-            self.index,
-            self.start,
-            (self.end or end) - self.start,
-            self.trajectory_end,
-            self.result,
-            self.sensors,
-            self.joints,
-        )
-        # Forces from the tactile topic; from the grasp state when only that was recorded.
-        g.tactile_t, g.tactile = self._relative(
-            self.tactile if self.tactile.t else self.state_force
-        )
-        g.joint_t, g.joint_position = self._relative(self.joint)
-        g.desired_t, g.desired = self._relative(self.desired)
-        state_t, state = self._relative(self.state)
-        n = len(self.sensors)
-        if state_t.size:
-            g.state_t = state_t
-            g.contact = state[:, :n] > 0.5
-            g.goal_force = state[:, n : 2 * n]
-            g.force_closure = state[:, 2 * n] > 0.5
-            g.outcome = state[:, 2 * n + 1].astype(int)
-        object_t, obj = self._relative(self.object)
-        if object_t.size:
-            g.object_t, g.object_position, g.rest_diameter = object_t, obj[:, 0], obj[:, 1]
-            g.object_gap = obj[:, 2]
-        return g
-
-    def _relative(self, series: _Series):
-        t, rows = series.arrays()
-        return t - self.start, rows
-
-
-def _deserialize(reader, msgtype, raw):
-    return reader.deserialize(raw, msgtype)
-
-
-def _reorder(names, values, order):
-    """values by `order` (names of a first message), NaN where a name is missing."""
-    if names == order:
-        return values  # the usual case: the same order in every message
-    lookup = dict(zip(names, values, strict=False))
-    return [lookup.get(name, np.nan) for name in order]
 
 
 @dataclass(frozen=True)
@@ -179,134 +351,151 @@ WHOLE = Part()
 
 
 def read_grasps(
-    path: str | Path, topics: TopicNames = DEFAULT_TOPICS, part: Part = WHOLE
+    path: str | Path | Sequence[str | Path],
+    topics: TopicNames = DEFAULT_TOPICS,
+    part: Part = WHOLE,
+    joints: JointMap = JointMap(),
+    compiled: bool | None = None,
 ) -> Iterator[Grasp]:
-    """The grasps of one bag (or of one part of it), in order. Raises BagError for a bag that
-    cannot be read or lacks what every analysis needs (a goal and forces)."""
-    path = Path(path)
-    try:
-        yield from _read(path, topics, part)
-    except BagError:
-        raise
-    except Exception as error:  # rosbags raises many kinds on corrupt data: one line each
-        reason = str(error) or type(error).__name__
-        raise BagError(f"{path}: cannot be read: {reason.splitlines()[0]}") from error
+    """The grasps of one bag, or of the parts of one split recording given in order (a grasp
+    across a split is one grasp), or of one part of a bag. Raises BagError, one line, for a
+    bag that cannot be read or lacks what every analysis needs (a goal and forces).
+
+    compiled: None uses the compiled reader where it was built; True or False forces one."""
+    paths = [Path(p) for p in ([path] if isinstance(path, (str, Path)) else path)]
+    yield from _Segmenter(paths, topics, part, joints).run(compiled)
+
+
+class _Segmenter:
+    def __init__(self, paths, topics: TopicNames, part: Part, joints: JointMap):
+        self.paths, self.topics, self.part, self.joint_map = paths, topics, part, joints
+        self.names = Names()
+        self.current: _Builder | None = None
+        self.waiting: deque[_Builder] = deque()  # ended by a next goal, their result to come
+        self.index = part.first_index
+        self.first_data_ns: int | None = None  # of the streams, before any goal
+        self.last_ns = 0
+
+    def run(self, compiled) -> Iterator[Grasp]:
+        topics = self.topics
+        seen_forces = False
+        for batch in column_batches.batches(
+            self.paths,
+            topics.columns(),
+            topics.others(),
+            self.names,
+            self.part.start,
+            self.part.stop,
+            compiled=compiled,
+        ):
+            seen_forces = seen_forces or any(
+                batch.columns[k]["t"].size for k in ("tactile", "grasp_state")
+            )
+            yield from self._batch(batch)
+        if self.current is None and not self.waiting:
+            where = " nor ".join((topics.goal, topics.command))
+            hint = ""
+            if len(self.paths) == 1 and re.search(r"_\d+\.bag$", self.paths[0].name):
+                hint = "; a later part of a split recording? give all its parts together"
+            raise BagError(f"{self._name()}: no goal recorded (neither {where}){hint}")
+        if not seen_forces:
+            raise BagError(
+                f"{self._name()}: no forces recorded (neither {topics.tactile} "
+                f"nor {topics.grasp_state})"
+            )
+        end = self.part.stop if self.part.stop is not None else self.last_ns
+        while self.waiting:
+            yield self._finish(self.waiting.popleft())
+        if self.current is not None:
+            yield self._finish(self.current, end)
+
+    def _name(self) -> str:
+        return " + ".join(str(p) for p in self.paths)
+
+    def _finish(self, builder: _Builder, last_ns: int | None = None) -> Grasp:
+        return builder.grasp(
+            last_ns if last_ns is not None else self.last_ns,
+            self.names,
+            self.joint_map,
+            self.paths if len(self.paths) > 1 else [],
+        )
+
+    def _batch(self, batch) -> Iterator[Grasp]:
+        topics = self.topics
+        columns = batch.columns
+        cursor = dict.fromkeys(KINDS, 0)
+        events = sorted(batch.messages, key=lambda m: m.t)
+        last = max([events[-1].t] if events else [], default=0)
+        for kind in KINDS:
+            if columns[kind]["t"].size:
+                last = max(last, int(columns[kind]["t"][-1]))
+        self.last_ns = max(self.last_ns, last)
+
+        def fill_until(t_ns: int) -> None:
+            for kind in KINDS:
+                cols = columns[kind]
+                hi = int(np.searchsorted(cols["t"], t_ns, side="left"))
+                if self.current is not None:
+                    self.current.add(kind, cols, cursor[kind], hi)
+                elif hi > cursor[kind] and self.first_data_ns is None:
+                    self.first_data_ns = int(cols["t"][cursor[kind]])
+                cursor[kind] = max(cursor[kind], hi)
+
+        for m in events:
+            if m.topic in (topics.goal, topics.command):
+                fill_until(m.t)
+                on_command = m.topic == topics.command
+                if self.current is not None:
+                    if self.current.end_ns is None:
+                        self.current.end_ns, self.current.ended_by = m.t, "next goal"
+                    self.waiting.append(self.current)
+                first = self.current is None and not self.waiting
+                self.current = _Builder(self.paths[0], self.index, m.t, m.decode(), on_command)
+                if first and self.first_data_ns is not None:
+                    self.current.unclaimed_before = (m.t - self.first_data_ns) * 1e-9
+                self.index += 1
+            elif m.topic == topics.result:
+                self._result(m)
+            elif (
+                m.topic == topics.object
+                and self.current is not None
+                and m.t <= self.current.collecting_until
+            ):
+                self.current.objects.append((m.t, m.decode()))
+            yield from self._resolved(m.t)
+        fill_until(np.iinfo(np.int64).max)
+        yield from self._resolved(last)
+
+    def _result(self, m) -> None:
+        msg = m.decode()
+        goal_id = str(msg.status.goal_id.id)
+        for builder in self.waiting:
+            if builder.goal_id == goal_id and goal_id:
+                builder.take_result(msg, m.t, current=False)
+                return
+        c = self.current
+        # Its own result, or one without an id (a goal published by hand).
+        if (
+            c is not None
+            and not c.on_command
+            and c.end_ns is None
+            and (goal_id == c.goal_id or not goal_id or not c.goal_id)
+        ):
+            c.take_result(msg, m.t, current=True)
+
+    def _resolved(self, now_ns: int) -> Iterator[Grasp]:
+        """Waiting grasps, in order, once their result came or cannot come any more."""
+        while self.waiting:
+            head = self.waiting[0]
+            if head.status == "unfinished" and now_ns < head.end_ns + RESULT_WAIT * 1e9:
+                return
+            yield self._finish(self.waiting.popleft())
 
 
 def goal_times(path: str | Path, topics: TopicNames = DEFAULT_TOPICS) -> list[int]:
     """Bag times (ns) of every goal: where a long bag can be split into parts."""
-    try:
-        with AnyReader([Path(path)], default_typestore=messages.typestore()) as reader:
-            goals = [c for c in reader.connections if c.topic in (topics.goal, topics.command)]
-            return [t for _, t, _ in reader.messages(connections=goals)] if goals else []
-    except Exception as error:
-        reason = str(error) or type(error).__name__
-        raise BagError(f"{path}: cannot be read: {reason.splitlines()[0]}") from error
-
-
-def _read(path: Path, topics: TopicNames, part: Part) -> Iterator[Grasp]:
-    if not path.exists():
-        raise BagError(f"{path}: no such file")
-    if path.name.endswith(".active"):
-        raise BagError(
-            f"{path}: an unfinished recording (.active, not indexed): reindex it "
-            "with `rosbag reindex` first"
-        )
-    if path.stat().st_size == 0:
-        raise BagError(f"{path}: empty file")
-    with AnyReader([path], default_typestore=messages.typestore()) as reader:
-        available = {c.topic for c in reader.connections}
-        wanted = {
-            topics.grasp_state,
-            topics.joint_states,
-            topics.tactile,
-            topics.controller_state,
-            topics.command,
-            topics.goal,
-            topics.result,
-            topics.object,
-        }
-        if not ({topics.goal, topics.command} & available):
-            raise BagError(f"{path}: no goal recorded (neither {topics.goal} nor {topics.command})")
-        if not ({topics.tactile, topics.grasp_state} & available):
-            raise BagError(
-                f"{path}: no forces recorded (neither {topics.tactile} nor {topics.grasp_state})"
-            )
-        connections = [c for c in reader.connections if c.topic in wanted]
-
-        # Per connection: this package's own high-rate messages decoded directly (when the
-        # bag's definition is ours), everything else by rosbags.
-        decode = {}
-        for c in connections:
-            direct = own_messages.decoder_for(c.msgtype, c.digest)
-            decode[c.id] = direct or functools.partial(_deserialize, reader, c.msgtype)
-
-        def stream():
-            for connection, timestamp, raw in reader.messages(
-                connections=connections, start=part.start, stop=part.stop
-            ):
-                yield (
-                    connection.topic,
-                    timestamp * 1e-9,
-                    functools.partial(decode[connection.id], raw),
-                )
-
-        end = part.stop * 1e-9 if part.stop is not None else None
-        yield from segment(path, stream(), topics, part.first_index, end)
-
-
-def segment(
-    path: Path,
-    stream: Iterable[tuple[str, float, Callable]],
-    topics: TopicNames,
-    first_index: int = 0,
-    end: float | None = None,
-):
-    """Grasps from (topic, bag time s, deserialize) in time order; `deserialize()` gives the
-    message, so that nothing before the first goal is deserialised. Any bag reader can feed
-    it (the benchmark feeds it from Debian's rosbag). `end`: the bag time (s) at which the
-    last grasp ends when no result or next goal ends it first (a part's end)."""
-    current: _Builder | None = None
-    index = first_index
-    last_time = 0.0
-    for topic, t, deserialize in stream:
-        last_time = t
-        if topic in (topics.goal, topics.command):
-            msg = deserialize()
-            trajectory = msg.goal.trajectory if topic == topics.goal else msg
-            if current is not None:
-                yield current.grasp(t)
-                index += 1
-            current = _Builder(path, index, t, trajectory)
-            continue
-        if current is None:
-            continue  # before the first goal: not part of a grasp
-        msg = deserialize()
-        if topic == topics.result:
-            current.result = int(msg.result.error_code)
-            current.end = t
-        elif topic == topics.tactile:
-            if not current.sensors:
-                current.sensors = list(msg.names)
-            stamp = _seconds(msg.header.stamp) or t
-            current.tactile.add(stamp, _reorder(msg.names, msg.forces, current.sensors))
-        elif topic == topics.joint_states:
-            if not current.joints:
-                current.joints = list(msg.name)
-            current.joint.add(t, _reorder(msg.name, msg.position, current.joints))
-        elif topic == topics.controller_state:
-            if not current.joints:
-                current.joints = list(msg.joint_names)
-            current.desired.add(t, _reorder(msg.joint_names, msg.desired.positions, current.joints))
-        elif topic == topics.grasp_state:
-            if not current.sensors:
-                current.sensors = list(msg.sensor_names)
-            contact = _reorder(msg.sensor_names, msg.contact, current.sensors)
-            goal = _reorder(msg.sensor_names, msg.goal, current.sensors)
-            current.state.add(t, [*contact, *goal, float(msg.force_closure), float(msg.outcome)])
-            current.state_force.add(t, _reorder(msg.sensor_names, msg.force, current.sensors))
-        elif topic == topics.object:
-            # `gap` is newer than the first simulated bags: NaN where it is missing.
-            current.object.add(t, [msg.position, msg.rest_diameter, getattr(msg, "gap", np.nan)])
-    if current is not None:
-        yield current.grasp(end if end is not None else last_time)
+    names = Names()
+    times = []
+    for batch in column_batches.batches([Path(path)], {}, [topics.goal, topics.command], names):
+        times += [m.t for m in batch.messages]
+    return sorted(times)

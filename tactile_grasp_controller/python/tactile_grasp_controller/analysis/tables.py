@@ -7,6 +7,7 @@ import csv
 import math
 import re
 from collections.abc import Callable, Sequence
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
@@ -62,51 +63,88 @@ def used_columns(metrics: Sequence[GraspMetrics]):
 
 
 def summary(metrics: Sequence[GraspMetrics], key: Callable[[GraspMetrics], str]):
-    """{group: {field: (mean, std, n)}} over the grasps with contact, groups in first-seen order."""
+    """{group: {field: (mean, std, n)}} over the grasps with contact, groups in first-seen
+    order, with the group's count and its grasps per result status."""
     groups: dict[str, list[GraspMetrics]] = {}
     for m in metrics:
         if m.contact:
             groups.setdefault(key(m), []).append(m)
-    return {
-        name: {"grasps": len(items)}
-        | {c[0]: mean_std([getattr(m, c[0]) for m in items]) for c in COLUMNS}
-        for name, items in groups.items()
-    }
+    table = {}
+    for name, items in groups.items():
+        statuses: dict[str, int] = {}
+        for m in items:
+            statuses[m.status] = statuses.get(m.status, 0) + 1
+        table[name] = {"grasps": len(items), "results": statuses} | {
+            c[0]: mean_std([getattr(m, c[0]) for m in items]) for c in COLUMNS
+        }
+    return table
+
+
+def _cell(mean: float, std: float, n: int, grasps: int, scale: float, digits: int) -> str:
+    """mean ± std; one value alone without a spread; the count where it is not every grasp."""
+    if n == 0:
+        return ""
+    text = f"{mean * scale:.{digits}f}"
+    if n > 1:
+        text += f" ± {std * scale:.{digits}f}"
+    if n < grasps:
+        text += f" (n={n})"
+    return text
+
+
+def results_text(results: dict[str, int]) -> str:
+    return ", ".join(f"{count} {status}" for status, count in results.items())
 
 
 def summary_markdown(table: dict, columns) -> str:
-    head = "| group | grasps | " + " | ".join(c[1] for c in columns) + " |"
-    rows = [head, "|" + " --- |" * (len(columns) + 2)]
+    if not table:
+        return "No grasp with contact was analysed."
+    head = "| group | grasps | results | " + " | ".join(c[1] for c in columns) + " |"
+    rows = [head, "|" + " --- |" * (len(columns) + 3)]
     for name, values in table.items():
-        cells = []
-        for field, _, scale, digits in columns:
-            mean, std, n = values[field]
-            cells.append("" if n == 0 else f"{mean * scale:.{digits}f} ± {std * scale:.{digits}f}")
-        rows.append(f"| {name} | {values['grasps']} | " + " | ".join(cells) + " |")
+        cells = [
+            _cell(*values[field], values["grasps"], scale, digits)
+            for field, _, scale, digits in columns
+        ]
+        rows.append(
+            f"| {name} | {values['grasps']} | {results_text(values['results'])} | "
+            + " | ".join(cells)
+            + " |"
+        )
     return "\n".join(rows)
+
+
+def number(value):
+    """A CSV cell: floats without the noise of binary fractions (1.06, not 1.0600000000000001)."""
+    if isinstance(value, float):
+        return "nan" if math.isnan(value) else f"{value:.10g}"
+    return "" if value is None else value
 
 
 def write_summary_csv(table: dict, path: Path) -> Path:
     with open(path, "w", newline="") as stream:
         writer = csv.writer(stream)
-        header = ["group", "grasps"]
+        header = ["group", "grasps", "results"]
         for field, *_ in COLUMNS:
             header += [f"{field}_mean", f"{field}_std", f"{field}_n"]
         writer.writerow(header)
         for name, values in table.items():
-            row = [name, values["grasps"]]
+            row = [name, values["grasps"], results_text(values["results"])]
             for field, *_ in COLUMNS:
-                row += list(values[field])
+                row += [number(v) for v in values[field]]
             writer.writerow(row)
     return path
 
 
-def write_grasps_csv(metrics: Sequence[GraspMetrics], path: Path) -> Path:
+def write_rows_csv(rows: Sequence, path: Path, fields: Sequence[str]) -> Path:
+    """One row per item (GraspMetrics, SegmentMeasures): the header even when there is none."""
     with open(path, "w", newline="") as stream:
-        if not metrics:
-            return path
-        writer = csv.DictWriter(stream, fieldnames=list(metrics[0].row()))
+        writer = csv.DictWriter(stream, fieldnames=list(fields))
         writer.writeheader()
-        for m in metrics:
-            writer.writerow(m.row())
+        for item in rows:
+            writer.writerow({k: number(v) for k, v in item.row().items()})
     return path
+
+
+def write_grasps_csv(metrics: Sequence[GraspMetrics], path: Path) -> Path:
+    return write_rows_csv(metrics, path, [f.name for f in fields(GraspMetrics)])

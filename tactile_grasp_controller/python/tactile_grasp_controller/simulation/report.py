@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tactile_grasp_controller import _core
+from tactile_grasp_controller import _core, resources
 from tactile_grasp_controller.analysis import figures, grasp_metrics, tables
 from tactile_grasp_controller.analysis.recording import Grasp, read_grasps
 from tactile_grasp_controller.simulation.experiments import (
@@ -55,6 +55,8 @@ LABELS = {
 }
 # The controllers the calibration judges: those that run the paper's configuration.
 CALIBRATED = ("baseline", "authors", "paper")
+# The simulated gripper's joint kinds (prismatic fingers): its figures in mm.
+GRIPPER_JOINTS = figures.joint_kinds_from_urdf(resources.gripper_urdf())
 PLANT_LABELS = {"mujoco": "MuJoCo", "line": "1-D plant"}
 Results = dict[tuple[str, str], ExperimentResult]  # (experiment, plant) to its trials
 
@@ -90,13 +92,14 @@ def _within(values, paper: tuple[float, float], scale: float = 1e3) -> bool:
 
 
 def _figure(runs: dict[str, Analysed], path: Path, title: str, goal: float | None) -> Path:
-    return figures.figure_grasps(
+    fig = figures.figure_grasps(
         [(a.grasp, a.events, label) for label, a in runs.items()],
-        path,
         grasp_metrics.NOISE_THRESHOLD,
         goal,
         title,
+        GRIPPER_JOINTS,
     )
+    return figures.save(fig, path)
 
 
 Measure = Callable[[Analysed], float]

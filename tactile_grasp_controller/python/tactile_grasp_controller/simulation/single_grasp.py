@@ -57,13 +57,16 @@ def simulate(setup: GraspSetup, out: Path, name: str, pictures: bool = False) ->
     run = run_grasp(setup)
     bag = write_bag(run, Path(out) / "bags" / f"{name}.bag")
     analysed = report.analyse_bag(bag, report.judged_goal(setup))
-    figure = figures.figure_grasp(
-        analysed.grasp,
-        analysed.events,
+    figure = figures.save(
+        figures.figure_grasp(
+            analysed.grasp,
+            analysed.events,
+            grasp_metrics.NOISE_THRESHOLD,
+            setup.goal_force,
+            name,
+            report.GRIPPER_JOINTS,
+        ),
         Path(out) / f"{name}.png",
-        grasp_metrics.NOISE_THRESHOLD,
-        setup.goal_force,
-        name,
     )
     result = SingleGrasp(run, bag, figure)
     if pictures:
