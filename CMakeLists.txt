@@ -203,6 +203,41 @@ target_link_libraries(_core PRIVATE tactile_grasp_core)
 set_target_properties(_core PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tactile_grasp_controller/python/tactile_grasp_controller)
 
+# ---- tactile_grasp_controller._bag_columns: the analysis's compiled bag reader (optional) ----
+# ROS 1 bags streamed chunk by chunk into numpy columns with Debian's rosbag_storage
+# (ChunkedFile, bz2/lz4), cpp_common's ros::Header and roscpp_serialization. Without them only
+# this module is skipped: the analysis reads bags with rosbags instead.
+find_package(rosbag_storage QUIET)
+find_package(cpp_common QUIET)
+find_package(roscpp_serialization QUIET)
+# liblz4 (a dependency of rosbag's roslz4) for LZ4 frames roslz4 refuses (rosbags writes them).
+pkg_check_modules(TGC_LZ4 QUIET IMPORTED_TARGET liblz4)
+if(rosbag_storage_FOUND AND cpp_common_FOUND AND roscpp_serialization_FOUND AND TGC_LZ4_FOUND
+   AND pybind11_FOUND)
+  set(TGC_HAVE_BAG_COLUMNS TRUE)
+  message(STATUS "rosbag_storage found: building tactile_grasp_controller._bag_columns")
+  add_library(tactile_grasp_bag STATIC
+    tactile_grasp_controller/src/bag/bag_stream.cpp
+    tactile_grasp_controller/src/bag/column_decoders.cpp
+    tactile_grasp_controller/src/bag/column_reader.cpp)
+  target_include_directories(tactile_grasp_bag PUBLIC
+    ${CMAKE_CURRENT_SOURCE_DIR}/tactile_grasp_controller/include)
+  target_include_directories(tactile_grasp_bag SYSTEM PUBLIC ${rosbag_storage_INCLUDE_DIRS}
+    ${cpp_common_INCLUDE_DIRS} ${roscpp_serialization_INCLUDE_DIRS})
+  target_link_libraries(tactile_grasp_bag PUBLIC ${rosbag_storage_LIBRARIES} ${cpp_common_LIBRARIES}
+    ${roscpp_serialization_LIBRARIES} PkgConfig::TGC_LZ4)
+  set_target_properties(tactile_grasp_bag PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  pybind11_add_module(_bag_columns tactile_grasp_controller/src/bindings/bag_columns_module.cpp)
+  target_link_libraries(_bag_columns PRIVATE tactile_grasp_bag)
+  set_target_properties(_bag_columns PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tactile_grasp_controller/python/tactile_grasp_controller)
+else()
+  set(TGC_HAVE_BAG_COLUMNS FALSE)
+  message(STATUS "rosbag_storage not found (librosbag-storage-dev, with liblz4 and pybind11): "
+                 "skipping tactile_grasp_controller._bag_columns; the analysis falls back to "
+                 "rosbags")
+endif()
+
 # ---- Benchmarks ---------------------------------------------------------------------------
 if(benchmark_FOUND AND CLP_FOUND)
   add_executable(core_benchmark benchmark/core_benchmark.cpp test/core/test_support.cpp
@@ -244,11 +279,16 @@ install(TARGETS tactile_grasp_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
-install(DIRECTORY tactile_grasp_controller/include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+# bag/: the headers of the static library inside _bag_columns, not an installed library.
+install(DIRECTORY tactile_grasp_controller/include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION}
+  PATTERN bag EXCLUDE)
 # The bindings, beside the installed Python package; they find the core library two levels up
 # (lib/python3/dist-packages/tactile_grasp_controller -> lib).
 set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../../..")
 install(TARGETS _core LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
+if(TGC_HAVE_BAG_COLUMNS)
+  install(TARGETS _bag_columns LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
+endif()
 install(DIRECTORY config launch urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(DIRECTORY tactile_labjack_driver/udev DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}
   USE_SOURCE_PERMISSIONS)

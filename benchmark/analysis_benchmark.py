@@ -81,8 +81,9 @@ def write_recording(path: Path, minutes: float, robot_rates: bool) -> None:
         connections = {}
         for topic, msgtype, md5, text, _, _ in cycle:
             if topic not in connections:
+                package, name = msgtype.split("/")
                 connections[topic] = writer.add_connection(
-                    topic, msgtype, msgdef=text, md5sum=md5, typestore=store
+                    topic, f"{package}/msg/{name}", msgdef=text, md5sum=md5, typestore=store
                 )
         ids = [raw.find(b"g000000") for *_, raw in cycle]
         for g in range(grasps):

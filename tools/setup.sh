@@ -12,6 +12,7 @@ DEBIAN_PACKAGES=(
   catkin python3-catkin-pkg ros-message-generation libstd-msgs-dev ros-std-msgs
   libeigen3-dev liborocos-kdl-dev libkdl-parser-dev liburdfdom-dev libyaml-cpp-dev
   coinor-libclp-dev pybind11-dev
+  librosbag-storage-dev  # the compiled bag reader of the analysis (_bag_columns)
   libgtest-dev googletest libbenchmark-dev
   clang-format
   python3-venv python3-dev python3-rosbag librostest-dev python3-rostest rosbash

@@ -115,9 +115,10 @@ def summary_markdown(table: dict, columns) -> str:
 
 
 def number(value):
-    """A CSV cell: floats without the noise of binary fractions (1.06, not 1.0600000000000001)."""
+    """A CSV cell: floats to the microsecond, micrometre or micronewton, without the noise of
+    binary fractions or of a float32 stamp (1.06, not 1.0600000000000001 or 1.0599999427)."""
     if isinstance(value, float):
-        return "nan" if math.isnan(value) else f"{value:.10g}"
+        return "nan" if math.isnan(value) else f"{round(value, 6):.16g}"
     return "" if value is None else value
 
 
