@@ -41,6 +41,7 @@ bench: setup
 	@tools/run_labjack_benchmark.sh
 	@$(VENV)/python benchmark/labjack_stamp_benchmark.py
 	@$(VENV)/python benchmark/analysis_benchmark.py
+	@$(VENV)/python benchmark/analysis_benchmark.py --robot-rates
 
 clean:
 	rm -rf build

@@ -189,8 +189,20 @@ def _recording(folder: Path, minutes: float, robot_rates: bool) -> Path:
     return path
 
 
-def _line(label: str, run: dict) -> str:
-    return f"| {label} | {run['seconds']:.1f} s | {run['peak_mb']:.0f} MB |"
+def warm(path: Path) -> float:
+    """Reads the file once (into the page cache, as for a bag just recorded or read before):
+    every reader then starts from the same cache. The seconds it took."""
+    start = time.perf_counter()
+    with open(path, "rb", buffering=0) as stream:
+        while stream.read(1 << 24):
+            pass
+    return time.perf_counter() - start
+
+
+def _line(label: str, runs: list[dict]) -> str:
+    seconds = "-".join(f"{r['seconds']:.1f}" for r in sorted(runs, key=lambda r: r["seconds"]))
+    peak = "-".join(f"{r['peak_mb']:.0f}" for r in sorted(runs, key=lambda r: r["peak_mb"]))
+    return f"| {label} | {seconds} s | {peak} MB |"
 
 
 def main() -> None:
@@ -210,17 +222,21 @@ def main() -> None:
         sys.exit(1)
     path = _recording(args.folder, args.minutes, args.robot_rates)
     size = path.stat().st_size / 1e9
-    ours = analyse(path)
-    loop = measured_run(["/usr/bin/python3", __file__, "--rosbag-loop", str(path)])
+    warm(path)
+    runs = [analyse(path) for _ in range(2)]
+    ours = min(runs, key=lambda r: r["seconds"])
+    cached = warm(path)
+    loop = measured_run([sys.executable, __file__, "--rosbag-loop", str(path)])
     messages = json.loads(loop["stdout"].strip().splitlines()[-1])["messages"]
     shape = "robot rates" if args.robot_rates else "grasp state at 1 kHz"
     print(f"\nanalysis of {path} ({args.minutes:g} min, {shape}: {size:.1f} GB, "
           f"{messages / 1e6:.1f} million messages read, {len(ours['rows'])} grasps):")  # fmt: skip
     print("| reader | wall | peak memory (process tree) |\n| --- | --- | --- |")
-    print(_line("`tactile-grasp analyze --no-grasp-figures` (compiled reader)", ours))
-    print(_line("a plain reading loop on Debian's rosbag", loop))
-    speedup = loop["seconds"] / ours["seconds"]
-    print(f"speed-up {speedup:.1f}x (target >= {TARGET_SPEEDUP:g}x), peak "
+    print(_line("`tactile-grasp analyze --no-grasp-figures` (compiled reader, 2 runs)", runs))
+    print(_line("a plain reading loop on Debian's rosbag", [loop]))
+    print(f"(reading the file's bytes from the page cache alone: {cached:.1f} s)")
+    speedup = loop["seconds"] / max(r["seconds"] for r in runs)
+    print(f"speed-up {speedup:.1f}x, the slower run (target >= {TARGET_SPEEDUP:g}x), peak "
           f"{ours['peak_mb']:.0f} MB (target <= {TARGET_MB:g} MB)")  # fmt: skip
     if not args.robot_rates:
         return
@@ -228,6 +244,8 @@ def main() -> None:
     print("| recording | grasps | wall | peak memory |\n| --- | --- | --- | --- |")
     for minutes in (10.0, 120.0):
         other = _recording(args.folder, minutes, True)
+        if minutes != args.minutes:
+            warm(other)
         run = ours if minutes == args.minutes else analyse(other)
         print(f"| {minutes:g} min | {len(run['rows'])} | {run['seconds']:.1f} s | "
               f"{run['peak_mb']:.0f} MB |")  # fmt: skip

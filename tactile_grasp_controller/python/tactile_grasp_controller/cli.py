@@ -11,6 +11,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from tactile_grasp_controller import resources
 from tactile_grasp_controller.analysis import analyze, figures, grasp_metrics
 from tactile_grasp_controller.analysis.recording import JointMap, TopicNames
 from tactile_grasp_controller.simulation import campaign, experiments, report, single_grasp
@@ -100,7 +101,8 @@ def _analysis_settings(args) -> analyze.Settings:
     if args.joints:
         given = JointMap.parse(args.joints)
         joints = JointMap(given.joints or joints.joints, given.sensor_joint)
-    kinds = None
+    # TIAGo's finger joints are in the package's URDF: a gripper's figures in mm by default.
+    kinds = figures.joint_kinds_from_urdf(resources.gripper_urdf())
     if args.urdf:
         try:
             kinds = figures.joint_kinds_from_urdf(args.urdf)
@@ -305,7 +307,12 @@ def build_parser() -> argparse.ArgumentParser:
         default="auto",
         help="the bag reader (auto: the compiled one where it was built)",
     )
-    a.add_argument("--urdf", type=Path, help="the robot's URDF: joints plotted in mm or deg")
+    a.add_argument(
+        "--urdf",
+        type=Path,
+        help="the robot's URDF: its joints plotted in mm or deg (default: the package's "
+        "gripper URDF, TIAGo's finger joints)",
+    )
     a.add_argument(
         "--export", choices=("csv",), help="also write each grasp's time series to series/"
     )
