@@ -59,8 +59,10 @@ class BagBuilder:
         self.writer.open()
         self.connections = {}
 
+    epoch = EPOCH  # s, bag time of t = 0
+
     def _time(self, t):
-        ns = round((EPOCH + t) * 1e9)
+        ns = round((self.epoch + t) * 1e9)
         return self.types["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9)
 
     def _header(self, t):
@@ -72,7 +74,7 @@ class BagBuilder:
                 topic, msgtype, typestore=self.store
             )
         raw = self.store.serialize_ros1(message, msgtype)
-        self.writer.write(self.connections[topic], round((EPOCH + t) * 1e9), raw)
+        self.writer.write(self.connections[topic], round((self.epoch + t) * 1e9), raw)
 
     def trajectory(self, t, end_positions, duration):
         types = self.types

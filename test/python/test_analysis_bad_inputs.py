@@ -6,18 +6,10 @@ import sqlite3
 
 import pytest
 import synthetic_bags as sb
+from bag_readers import READERS
 from tactile_grasp_controller.analysis import column_batches
 
 from tactile_grasp_controller import cli
-
-COMPILED = pytest.param(
-    True,
-    marks=pytest.mark.skipif(
-        not column_batches.compiled_reader_available(), reason="_bag_columns not built"
-    ),
-    id="compiled",
-)
-READERS = pytest.mark.parametrize("compiled", [COMPILED, pytest.param(False, id="rosbags")])
 
 
 @pytest.fixture

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import synthetic_bags as sb
 import tiago_bags as tb
+from bag_readers import READERS
 from tactile_grasp_controller.analysis import (
     analyze,
     column_batches,
@@ -21,18 +22,9 @@ from tactile_grasp_controller.analysis import (
 
 from tactile_grasp_controller import cli
 
-COMPILED = pytest.param(
-    True,
-    marks=pytest.mark.skipif(
-        not column_batches.compiled_reader_available(), reason="_bag_columns not built"
-    ),
-    id="compiled",
-)
-READERS = pytest.mark.parametrize("compiled", [COMPILED, pytest.param(False, id="rosbags")])
-
 
 def session(path, compression="none"):
-    return three_goals().write(path, compression)
+    return three_goals().save(path, compression)
 
 
 def three_goals():
@@ -103,7 +95,7 @@ def test_two_publishers_of_different_joints_on_joint_states(tmp_path, compiled):
         t = k / 100
         s.joint_states(t + 0.0002, (0.0, 0.0), names=tb.TIAGO_JOINTS[:7])
         s.joint_states(t + 0.0004, (sb.left_joint(t), 0.03), names=tb.GRIPPER)
-    _, rows = measure_all(s.write(tmp_path / "two.bag"), compiled)
+    _, rows = measure_all(s.save(tmp_path / "two.bag"), compiled)
     assert rows[0].travel_after_first_contact == pytest.approx(sb.TRAVEL, abs=1e-4)
 
 
@@ -135,7 +127,7 @@ def step_session(path):
     s.result(7.004, "hold", status=2)
     s.grasp(7.0, 8.0, force=lambda t, s_, start: 0.0)
     s.result(8.0, "release", status=3)
-    return s.write(path)
+    return s.save(path)
 
 
 @READERS
@@ -255,8 +247,8 @@ def test_a_split_recording_given_together_is_one_recording(tmp_path, compiled):
     first, second = tb.Session(), tb.Session()
     first.records = [r for r in full.records if r[4] < cut]
     second.records = [r for r in full.records if r[4] >= cut]
-    a = first.write(tmp_path / "rec_2026-12-15-10-00-00_0.bag")
-    b = second.write(tmp_path / "rec_2026-12-15-10-00-00_1.bag")
+    a = first.save(tmp_path / "rec_2026-12-15-10-00-00_0.bag")
+    b = second.save(tmp_path / "rec_2026-12-15-10-00-00_1.bag")
     [joined] = analyze.recordings([b, a])
     assert joined == [a, b]
     _, together = measure_all([a, b], compiled)
@@ -276,7 +268,7 @@ def test_the_first_part_alone_warns_that_its_last_grasp_is_cut(tmp_path, capsys)
     full.goal(0.0, "g1")
     full.grasp(0.0, 3.0)
     full.records = [r for r in full.records if r[4] < round((tb.EPOCH + 1.5) * 1e9)]
-    a = full.write(tmp_path / "rec_2026-12-15-10-00-00_0.bag")
+    a = full.save(tmp_path / "rec_2026-12-15-10-00-00_0.bag")
     assert cli.main(["analyze", str(a), "--out", str(tmp_path / "out")]) == 0
     err = capsys.readouterr().err
     assert "grasp 0 cut by the end of the recording" in err and "split recording" in err

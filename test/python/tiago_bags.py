@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import pickle
 import subprocess
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -57,25 +56,19 @@ bag.close()
 """
 
 
-@dataclass
-class Session:
-    """Messages of a recording in time order, then written by Debian's rosbag."""
+class Session(sb.BagBuilder):
+    """Messages of a recording (synthetic_bags' builder, a robot's clock), collected in time
+    order and then written by Debian's rosbag."""
 
-    records: list = field(default_factory=list)
+    epoch = EPOCH
 
-    def __post_init__(self):
+    def __init__(self):
         self.store = messages.typestore()
         self.types = self.store.types
+        self.records = []
         self._definitions = {}
 
-    def _time(self, t):
-        ns = round((EPOCH + t) * 1e9)
-        return self.types["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9)
-
-    def _header(self, t):
-        return self.types["std_msgs/msg/Header"](seq=0, stamp=self._time(t), frame_id="")
-
-    def add(self, topic: str, msgtype: str, t: float, message) -> None:
+    def write(self, topic: str, msgtype: str, t: float, message) -> None:
         if msgtype not in self._definitions:
             self._definitions[msgtype] = self.store.generate_msgdef(msgtype, ros_version=1)
         text, md5 = self._definitions[msgtype]
@@ -84,50 +77,10 @@ class Session:
         self.records.append((topic, ros1, md5, text, round((EPOCH + t) * 1e9), raw))
 
     def goal(self, t: float, goal_id: str, duration: float = 2.0) -> None:
-        types = self.types
-        point = types["trajectory_msgs/msg/JointTrajectoryPoint"](
-            positions=np.zeros(2),
-            velocities=np.zeros(0),
-            accelerations=np.zeros(0),
-            effort=np.zeros(0),
-            time_from_start=types["builtin_interfaces/msg/Duration"](
-                sec=int(duration), nanosec=round((duration % 1) * 1e9)
-            ),
-        )
-        trajectory = types["trajectory_msgs/msg/JointTrajectory"](
-            header=self._header(t), joint_names=GRIPPER, points=[point]
-        )
-        goal = types["control_msgs/msg/FollowJointTrajectoryGoal"](
-            trajectory=trajectory,
-            path_tolerance=[],
-            goal_tolerance=[],
-            goal_time_tolerance=types["builtin_interfaces/msg/Duration"](sec=0, nanosec=0),
-        )
-        message = types[messages.ACTION_GOAL](
-            header=self._header(t),
-            goal_id=types["actionlib_msgs/msg/GoalID"](stamp=self._time(t), id=goal_id),
-            goal=goal,
-        )
-        self.add(
-            "/gripper_controller/follow_joint_trajectory/goal", messages.ACTION_GOAL, t, message
-        )
+        super().goal(t, [0.0, 0.0], duration, goal_id=goal_id)
 
     def result(self, t: float, goal_id: str, status: int, code: int = 0, text: str = "") -> None:
-        types = self.types
-        message = types[messages.ACTION_RESULT](
-            header=self._header(t),
-            status=types["actionlib_msgs/msg/GoalStatus"](
-                goal_id=types["actionlib_msgs/msg/GoalID"](stamp=self._time(t), id=goal_id),
-                status=status,
-                text=text,
-            ),
-            result=types["control_msgs/msg/FollowJointTrajectoryResult"](
-                error_code=code, error_string=""
-            ),
-        )
-        self.add(
-            "/gripper_controller/follow_joint_trajectory/result", messages.ACTION_RESULT, t, message
-        )
+        super().result(t, code, status, goal_id, text)
 
     def joint_states(self, t: float, gripper: tuple[float, float], names=TIAGO_JOINTS) -> None:
         # Every joint other than the fingers sits at a distinct, recognisable angle.
@@ -142,7 +95,7 @@ class Session:
             velocity=np.zeros(len(names)),
             effort=np.zeros(len(names)),
         )
-        self.add("/joint_states", "sensor_msgs/msg/JointState", t, message)
+        self.write("/joint_states", "sensor_msgs/msg/JointState", t, message)
 
     def controller_state(self, t: float, desired: tuple[float, float]) -> None:
         types = self.types
@@ -163,40 +116,7 @@ class Session:
             actual=point(desired),
             error=point([0.0, 0.0]),
         )
-        self.add("/gripper_controller/state", messages.CONTROLLER_STATE, t, message)
-
-    def tactile(self, t: float, forces) -> None:
-        kind = messages.own_type("TactileForces")
-        message = self.types[kind](
-            header=self._header(t), names=sb.SENSORS, forces=np.asarray(forces, dtype=float)
-        )
-        self.add("/tactile_forces", kind, t, message)
-
-    def grasp_state(self, t: float, forces, contact, closure: bool, goal: float) -> None:
-        kind = messages.own_type("GraspState")
-        message = self.types[kind](
-            header=self._header(t),
-            sensor_names=sb.SENSORS,
-            sensor_phase=np.zeros(2, dtype=np.uint8),
-            contact=np.asarray(contact, dtype=bool),
-            stale=np.zeros(2, dtype=bool),
-            force=np.asarray(forces, dtype=float),
-            goal=np.full(2, goal),
-            error=np.zeros(2),
-            joint_names=GRIPPER,
-            joint_phase=np.zeros(2, dtype=np.uint8),
-            command=np.zeros(2),
-            delta=np.zeros(2),
-            force_closure=closure,
-            closure_margin=0.0,
-            closure_pending=False,
-            outcome=0,
-            events=0,
-            invalid=np.zeros(2, dtype=bool),
-            rejected_samples=np.zeros(2, dtype=np.uint32),
-            stiffness=1000.0,
-        )
-        self.add("/gripper_controller/grasp_state", kind, t, message)
+        self.write("/gripper_controller/state", messages.CONTROLLER_STATE, t, message)
 
     def grasp(
         self,
@@ -221,7 +141,8 @@ class Session:
                 contact = [t - start >= sb.CONTACT[s] for s in range(2)]
                 self.grasp_state(t + 0.0009, forces, contact, all(contact), goal(t - start))
 
-    def write(self, path: Path, compression: str = "none") -> Path:
+    def save(self, path: Path, compression: str = "none") -> Path:
+        """Writes the bag with Debian's rosbag."""
         self.records.sort(key=lambda r: r[4])
         data = path.with_suffix(".records")
         with open(data, "wb") as stream:
