@@ -223,3 +223,13 @@ def write_grasps_bag(path: Path, count: int, with_state: bool = True) -> Path:
             bag.tactile(t, [0.0, 0.0])
     bag.close()
     return path
+
+
+def unfinished(bag: Path, path: Path, keep: int = 5000) -> Path:
+    """The first `keep` bytes of `bag` as rosbag leaves a recording still open: a .bag.active
+    whose file header has index_pos 0 (rosbag fills it in when it closes the bag)."""
+    data = bytearray(bag.read_bytes()[:keep])
+    at = data.index(b"index_pos=") + len(b"index_pos=")
+    data[at : at + 8] = bytes(8)
+    path.write_bytes(bytes(data))
+    return path

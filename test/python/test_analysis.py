@@ -184,8 +184,7 @@ def truncated(tmp_path):
 
 
 def active(tmp_path):
-    path = tmp_path / "r.bag.active"
-    path.write_bytes(sb.write_grasp_bag(tmp_path / "r_src.bag").read_bytes()[:5000])
+    path = sb.unfinished(sb.write_grasp_bag(tmp_path / "r_src.bag"), tmp_path / "r.bag.active")
     (tmp_path / "r_src.bag").unlink()
     return path
 

@@ -3,7 +3,9 @@ code is 1, the other bags are still analysed, and nothing of a bad bag reaches t
 
 import csv
 import sqlite3
+from pathlib import Path
 
+import numpy as np
 import pytest
 import synthetic_bags as sb
 from bag_readers import READERS
@@ -48,13 +50,21 @@ def test_an_unfinished_recording_in_a_folder_is_named(tmp_path, capsys):
     folder = tmp_path / "bags"
     folder.mkdir()
     good = sb.write_grasp_bag(folder / "good.bag")
-    active = folder / "later.bag.active"
-    active.write_bytes(good.read_bytes()[:5000])
+    active = sb.unfinished(good, folder / "later.bag.active")
     code, err, _ = run(capsys, folder, "--out", tmp_path / "out")
     assert code == 1
     [line] = [e for e in err if str(active) in e]
-    assert "unfinished recording" in line and "rosbag reindex" in line
+    assert "unfinished recording" in line and f"rosbag reindex {active}" in line
     assert bags_in(tmp_path / "out") == [str(good)]
+
+
+def test_a_reindexed_active_recording_is_analysed(tmp_path, capsys):
+    """`rosbag reindex` rewrites a .bag.active in place: then it is a bag like any other."""
+    indexed = tmp_path / "done.bag.active"
+    indexed.write_bytes(sb.write_grasp_bag(tmp_path / "src.bag").read_bytes())
+    code, _, _ = run(capsys, indexed, "--out", tmp_path / "out")
+    assert code == 0
+    assert bags_in(tmp_path / "out") == [str(indexed)]
 
 
 def test_an_empty_folder_is_an_error(tmp_path, capsys):
@@ -175,3 +185,77 @@ def test_a_controller_yaml_without_joints_is_refused(tmp_path, capsys):
     good = sb.write_grasp_bag(tmp_path / "good.bag")
     code, err, _ = run(capsys, good, "--controller-config", yaml, "--out", tmp_path / "out")
     assert code == 1 and "no `joints` list" in err[-1]
+
+
+def tiago_session():
+    import tiago_bags as tb
+
+    return tb.Session()
+
+
+@READERS
+def test_a_grasp_without_forces_is_measured_as_such(tmp_path, capsys, reader):
+    """The tactile driver down during the second grasp; two goals at the same time."""
+    s = tiago_session()
+    s.goal(0.0, "g1")
+    s.grasp(0.0, 4.0)
+    s.result(4.0, "g1", status=3)
+    s.goal(5.0, "g2")
+    s.records += [r for r in _joints_only(5.0, 9.0)]
+    s.goal(9.5, "g3")
+    s.goal(9.5, "g4")
+    path = s.save(tmp_path / "driver_down.bag")
+    good = sb.write_grasp_bag(tmp_path / "good.bag")
+    out = tmp_path / "out"
+    code, err, _ = run(capsys, path, good, "--out", out)
+    assert code == 0, err
+    with open(out / "grasps.csv") as stream:
+        rows = [r for r in csv.DictReader(stream) if r["bag"] == str(path)]
+    assert [r["goal_id"] for r in rows] == ["g1", "g2", "g3", "g4"]
+    assert rows[0]["contact"] == "True" and rows[1]["contact"] == "False"
+    assert rows[1]["peak_force"] == "nan"
+
+
+def _joints_only(start, stop):
+    import tiago_bags as tb
+
+    s = tb.Session()
+    for k in range(round((stop - start) * 100)):
+        s.joint_states(start + k / 100, (0.04, 0.03))
+    return s.records
+
+
+@READERS
+def test_tactile_messages_without_names(tmp_path, capsys, reader):
+    bag = sb.BagBuilder(tmp_path / "nameless.bag")
+    bag.goal(0.0, [0.0, 0.0])
+    for k in range(100):
+        message = bag.types["tactile_grasp_controller/msg/TactileForces"](
+            header=bag._header(k * 0.01), names=[], forces=np.zeros(0)
+        )
+        bag.write(
+            "/tactile_forces", "tactile_grasp_controller/msg/TactileForces", k * 0.01, message
+        )
+    bag.close()
+    code, err, _ = run(capsys, tmp_path / "nameless.bag", "--out", tmp_path / "out")
+    assert code == 0  # a grasp without contact: a row, measured as such
+    assert not any("Traceback" in e for e in err)
+    assert bags_in(tmp_path / "out") == [str(tmp_path / "nameless.bag")]
+
+
+@pytest.mark.parametrize("kind", ["name too long", "unreadable"])
+def test_an_unreadable_input_is_one_line(tmp_path, capsys, kind):
+    bad = tmp_path / ("x" * 300 + ".bag") if kind == "name too long" else Path("/proc/self/mem")
+    good = sb.write_grasp_bag(tmp_path / "good.bag")
+    code, err, _ = run(capsys, bad, good, "--out", tmp_path / "out")
+    assert code == 1
+    [line] = [e for e in err if str(bad) in e]
+    assert "cannot be read" in line or "no such file" in line or "not a ROS 1 bag" in line
+    assert bags_in(tmp_path / "out") == [str(good)]
+
+
+def test_the_compiled_reader_asked_for_where_it_was_not_built(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(column_batches, "compiled_reader_available", lambda: False)
+    good = sb.write_grasp_bag(tmp_path / "good.bag")
+    code, err, _ = run(capsys, good, "--reader", "compiled", "--out", tmp_path / "out")
+    assert code == 1 and err[-1].startswith("error: --reader compiled")

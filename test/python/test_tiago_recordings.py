@@ -17,6 +17,7 @@ from tactile_grasp_controller.analysis import (
     column_batches,
     figures,
     grasp_metrics,
+    inputs,
     recording,
 )
 
@@ -173,7 +174,7 @@ def test_rows_are_traceable_and_times_carry_no_float_noise(tmp_path):
         rows = list(csv.DictReader(stream))
     assert [r["bag"] for r in rows] == [str(path)] * 3
     assert rows[1]["goal_id"] == "/pick-2-1700000010.0"
-    assert rows[1]["duration"] == "3"
+    assert rows[1]["duration"] == "3.0"
     assert rows[0]["result_code"] == "0"
     for r in rows:
         for key in ("time_to_first_contact", "duration", "start"):
@@ -249,7 +250,7 @@ def test_a_split_recording_given_together_is_one_recording(tmp_path, compiled):
     second.records = [r for r in full.records if r[4] >= cut]
     a = first.save(tmp_path / "rec_2026-12-15-10-00-00_0.bag")
     b = second.save(tmp_path / "rec_2026-12-15-10-00-00_1.bag")
-    [joined] = analyze.recordings([b, a])
+    [joined], _ = inputs.recordings([b, a])
     assert joined == [a, b]
     _, together = measure_all([a, b], compiled)
     _, reference = measure_all(whole, compiled)
@@ -294,3 +295,174 @@ def test_the_compiled_reader_gives_every_measure_of_the_rosbags_reader(tmp_path)
         compiled = measure_all(bag, True)[1]
         fallback = measure_all(bag, False)[1]
         assert [comparable(m) for m in compiled] == [comparable(m) for m in fallback]
+
+
+def preempting_session(count=6):
+    """`count` goals, each preempted by the next 3 s later, its result 3 ms after that."""
+    s = tb.Session()
+    for g in range(count):
+        start = 10.0 * g
+        s.goal(start, f"g{g}")
+        s.grasp(start, start + 3.0)
+        if g:
+            s.result(start + 0.003, f"g{g - 1}", status=2)
+        s.goal(start + 3.0, f"release{g}")
+        s.result(start + 3.003, f"g{g}", status=2)
+        s.grasp(start + 3.0, start + 4.0, force=lambda t, s_, start: 0.0)
+        s.result(start + 4.0, f"release{g}", status=3)
+    return s
+
+
+def test_a_long_bag_split_at_goals_keeps_every_preempted_result(tmp_path, monkeypatch):
+    path = preempting_session().save(tmp_path / "long.bag")
+    monkeypatch.setattr(analyze, "SPLIT_BYTES", 1)  # split even this small bag
+    monkeypatch.setattr(column_batches, "compiled_reader_available", lambda: False)
+    settings = analyze.Settings(grasp_figures=False, compiled=False)
+    whole = analyze.analyze([path], tmp_path / "one", settings, workers=1)
+    split = analyze.analyze([path], tmp_path / "two", settings, workers=2)
+    statuses = [m.status for m in whole.metrics]
+    assert statuses == ["preempted", "succeeded"] * 6
+    assert [m.status for m in split.metrics] == statuses
+    assert [m.ended_by for m in split.metrics] == [m.ended_by for m in whole.metrics]
+    assert not split.warnings
+
+
+@READERS
+def test_a_rejected_goal_does_not_end_the_active_grasp(tmp_path, compiled):
+    s = tb.Session()
+    s.goal(0.0, "g1")
+    s.grasp(0.0, 4.5)
+    s.goal(2.0, "bad")
+    s.result(2.001, "bad", status=5, text="joints do not match")
+    s.result(4.0, "g1", status=3)
+    _, rows = measure_all(s.save(tmp_path / "rejected.bag"), compiled)
+    assert [(r.goal_id, r.status) for r in rows] == [("g1", "succeeded"), ("bad", "rejected")]
+    assert rows[0].duration == pytest.approx(4.0, abs=1e-6)
+    assert rows[0].steady_error_mean == pytest.approx(sb.STEADY_OFFSET, abs=1e-3)
+    assert rows[1].result_text == "joints do not match" and not rows[1].contact
+
+
+@READERS
+def test_tactile_stamps_on_another_clock_fall_back_to_bag_time(tmp_path, compiled):
+    s = three_goals()
+    offset = round(0.3e9)
+    s.records = [
+        (*r[:5], _restamped(r[5], offset)) if r[0] == "/tactile_forces" else r for r in s.records
+    ]
+    grasps, rows = measure_all(s.save(tmp_path / "clock.bag"), compiled)
+    assert grasps[0].tactile_at_bag_time
+    assert grasps[0].tactile_clock_offset == pytest.approx(-0.3, abs=0.002)
+    reference = measure_all(session(tmp_path / "same.bag"), compiled)[1]
+    assert rows[0].settling_time == pytest.approx(reference[0].settling_time, abs=0.002)
+    warnings = analyze._cut_warnings([tmp_path / "clock.bag"], grasps[0])
+    assert any("not synchronised" in w for w in warnings)
+
+
+def _restamped(raw: bytes, offset_ns: int) -> bytes:
+    """A message whose header stamp is `offset_ns` later (its sender's clock ahead)."""
+    import struct
+
+    data = bytearray(raw)
+    sec, nsec = struct.unpack_from("<II", data, 4)
+    ns = sec * 10**9 + nsec + offset_ns
+    struct.pack_into("<II", data, 4, ns // 10**9, ns % 10**9)
+    return bytes(data)
+
+
+def test_a_window_after_contact_keeps_the_grasp_and_its_step(tmp_path):
+    path = step_session(tmp_path / "step.bag")
+    [hold, _] = list(recording.read_grasps(path))
+    _, m = grasp_metrics.measure(hold, window=(2.5, 4.5))
+    assert m.contact and m.time_to_first_contact == pytest.approx(0.5, abs=0.011)
+    assert m.step_overshoot == pytest.approx(0.1, abs=1e-6)
+
+
+def test_rosbag_split_parts_with_their_own_dates_are_joined(tmp_path):
+    """rosbag record --split stamps each part with the time it was opened."""
+    full = three_goals()
+    cut = round((tb.EPOCH + 11.5) * 1e9)
+    first, second = tb.Session(), tb.Session()
+    first.records = [r for r in full.records if r[4] < cut]
+    second.records = [r for r in full.records if r[4] >= cut]
+    a = first.save(tmp_path / "session_2026-12-15-10-00-00_0.bag")
+    b = second.save(tmp_path / "session_2026-12-15-10-00-11_1.bag")
+    runs, warnings = inputs.recordings([a, b])
+    assert runs == [[a, b]] and not warnings
+    out = tmp_path / "out"
+    assert cli.main(["analyze", str(tmp_path), "--out", str(out)]) == 0
+    with open(out / "grasps.csv") as stream:
+        rows = list(csv.DictReader(stream))
+    assert [r["status"] for r in rows] == ["succeeded", "preempted", "unfinished"]
+
+
+def test_separate_trials_named_like_parts_are_not_joined(tmp_path):
+    a = tb.Session()
+    a.goal(0.0, "g")
+    a.grasp(0.0, 4.0)
+    a.result(4.0, "g", status=3)
+    b = tb.Session()
+    b.epoch = tb.EPOCH + 600  # ten minutes later
+    b.goal(0.0, "g")
+    b.grasp(0.0, 4.0)
+    b.result(4.0, "g", status=3)
+    first, second = a.save(tmp_path / "trial_1.bag"), b.save(tmp_path / "trial_2.bag")
+    runs, _ = inputs.recordings([first, second])
+    assert runs == [[first], [second]]
+
+
+def test_a_missing_middle_part_is_named(tmp_path):
+    full = preempting_session(3)
+    parts = [tb.Session() for _ in range(3)]
+    for r in full.records:
+        parts[min(2, int((r[4] * 1e-9 - tb.EPOCH) // 10))].records.append(r)
+    dates = ("10-00-00", "10-00-10", "10-00-20")
+    paths = [
+        p.save(tmp_path / f"s_2026-12-15-{d}_{k}.bag")
+        for k, (p, d) in enumerate(zip(parts, dates, strict=True))
+    ]
+    runs, warnings = inputs.recordings([paths[0], paths[2]])
+    assert runs == [[paths[0]], [paths[2]]]
+    [warning] = warnings
+    assert "part 1 of the split recording is missing" in warning
+
+
+def test_recordings_of_the_same_name_in_two_folders_keep_their_own_files(tmp_path):
+    bags = []
+    for day in ("dayA", "dayB"):
+        (tmp_path / day).mkdir()
+        bags.append(session(tmp_path / day / "trial.bag"))
+    out = tmp_path / "out"
+    settings = analyze.Settings(export=True)
+    result = analyze.analyze(bags, out, settings, workers=1)
+    names = sorted(p.name for p in result.figures if "comparison" not in p.name)
+    assert names == sorted(f"{d}_trial_grasp{k}.png" for d in ("dayA", "dayB") for k in range(3))
+    assert all(p.exists() for p in result.figures + result.series)
+
+
+def test_a_pal_style_controller_file_gives_the_tactile_controllers_joints(tmp_path):
+    yaml = tmp_path / "controllers.yaml"
+    yaml.write_text(
+        "arm_controller:\n  type: position_controllers/JointTrajectoryController\n"
+        "  joints: [arm_1_joint, arm_2_joint]\n"
+        "gripper_controller:\n  type: tactile_grasp_controller/TactileGraspController\n"
+        "  joints: [gripper_left_finger_joint, gripper_right_finger_joint]\n"
+    )
+    assert recording.JointMap.from_controller_yaml(yaml).joints == tuple(tb.GRIPPER)
+    yaml.write_text(
+        yaml.read_text().replace("tactile_grasp_controller/TactileGraspController", "x")
+    )
+    with pytest.raises(ValueError, match="several controllers with joints"):
+        recording.JointMap.from_controller_yaml(yaml)
+
+
+def test_a_misspelt_joint_is_named(tmp_path):
+    s = tb.Session()
+    s.goal(0.0, "g")
+    s.grasp(0.0, 4.5, state=False)
+    s.result(4.0, "g", status=3)
+    path = s.save(tmp_path / "jtc.bag")
+    joints = recording.JointMap.parse("gripper_left_fingr_joint,gripper_right_finger_joint")
+    [grasp] = list(recording.read_grasps(path, joints=joints))
+    assert any(
+        "gripper_left_fingr_joint is never" in w for w in analyze._cut_warnings([path], grasp)
+    )

@@ -74,7 +74,7 @@ class Session(sb.BagBuilder):
         text, md5 = self._definitions[msgtype]
         raw = bytes(self.store.serialize_ros1(message, msgtype))
         ros1 = msgtype.replace("/msg/", "/")
-        self.records.append((topic, ros1, md5, text, round((EPOCH + t) * 1e9), raw))
+        self.records.append((topic, ros1, md5, text, round((self.epoch + t) * 1e9), raw))
 
     def goal(self, t: float, goal_id: str, duration: float = 2.0) -> None:
         super().goal(t, [0.0, 0.0], duration, goal_id=goal_id)

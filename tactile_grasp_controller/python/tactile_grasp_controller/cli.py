@@ -12,7 +12,13 @@ from pathlib import Path
 from tqdm import tqdm
 
 from tactile_grasp_controller import resources
-from tactile_grasp_controller.analysis import analyze, figures, grasp_metrics
+from tactile_grasp_controller.analysis import (
+    analyze,
+    column_batches,
+    figures,
+    grasp_metrics,
+    inputs,
+)
 from tactile_grasp_controller.analysis.recording import JointMap, TopicNames
 from tactile_grasp_controller.simulation import campaign, experiments, report, single_grasp
 from tactile_grasp_controller.simulation.objects import OBJECTS
@@ -128,7 +134,14 @@ def _analyze(args) -> int:
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
         return 1
-    bags, errors = analyze.expand_inputs(args.bags)
+    if settings.compiled and not column_batches.compiled_reader_available():
+        print(
+            "error: --reader compiled: the compiled bag reader was not built "
+            "(librosbag-storage-dev missing when the package was built)",
+            file=sys.stderr,
+        )
+        return 1
+    bags, errors = inputs.expand_inputs(args.bags)
     try:
         with tqdm(total=len(bags), desc="bags", unit="bag", file=sys.stderr) as bar:
             result = analyze.analyze(

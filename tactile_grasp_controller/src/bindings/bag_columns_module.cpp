@@ -74,6 +74,8 @@ class PyReader {
     return out;
   }
 
+  std::optional<std::pair<int64_t, int64_t>> timeRange() const { return reader_->timeRange(); }
+
   py::list nameSets() {
     std::lock_guard<std::mutex> lock(mutex_);
     const auto& lists = reader_->nameSets().lists();
@@ -186,6 +188,8 @@ PYBIND11_MODULE(_bag_columns, m) {
       .def_property_readonly("connections", &PyReader::connections,
                              "Every connection of the bag: dicts of id, topic, type, md5sum, "
                              "message_definition.")
+      .def_property_readonly("time_range", &PyReader::timeRange,
+                             "(first, last) message time in ns from the chunk infos, or None")
       .def_property_readonly("name_sets", &PyReader::nameSets,
                              "Every distinct name list seen so far; the batches' names columns "
                              "index it.")

@@ -5,11 +5,13 @@
 // entry for every message of the bag (some 64 bytes each).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace rosbag {
@@ -61,6 +63,17 @@ class BagStream {
   BagStream& operator=(const BagStream&) = delete;
 
   const std::vector<Connection>& connections() const { return connections_; }
+
+  // ns: the earliest and the latest message's time, from the chunk infos; none without chunks.
+  std::optional<std::pair<int64_t, int64_t>> timeRange() const {
+    if (chunks_.empty()) return std::nullopt;
+    std::pair<int64_t, int64_t> range{chunks_.front().start, chunks_.front().end};
+    for (const auto& chunk : chunks_) {
+      range.first = std::min(range.first, chunk.start);
+      range.second = std::max(range.second, chunk.end);
+    }
+    return range;
+  }
 
   // The messages next() yields: those of `connections` with a time in [start, stop). Chunks
   // that hold none of them, or only messages outside the range, are never read. Before next().

@@ -55,6 +55,7 @@ class ColumnReader {
 
   const std::vector<Connection>& connections() const { return stream_.connections(); }
   const NameSets& nameSets() const { return names_; }
+  std::optional<std::pair<int64_t, int64_t>> timeRange() const { return stream_.timeRange(); }
 
   // The next batch (batch_messages messages, more only to keep the messages of one time
   // together; in time order); false when the bag has no more. After a BagFormatError every call

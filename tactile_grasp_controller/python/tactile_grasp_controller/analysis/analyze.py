@@ -16,10 +16,13 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from tactile_grasp_controller.analysis import (
     column_batches,
     figures,
     grasp_metrics,
+    inputs,
     series,
     tables,
 )
@@ -36,7 +39,6 @@ from tactile_grasp_controller.analysis.recording import (
 
 NO_JOINT_MAP = JointMap()
 SPLIT_BYTES = 50e6  # without the compiled reader, bags larger than this are split at goals
-SPLIT_NAME = re.compile(r"^(?P<prefix>.+)_(?P<number>\d+)\.bag$")  # rosbag record --split
 
 
 class AnalysisError(RuntimeError):
@@ -83,57 +85,63 @@ def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
 
 
-def recordings(bags: Sequence[Path]) -> list[list[Path]]:
-    """The bags as recordings: the parts of a split recording (prefix_0.bag, prefix_1.bag,
-    ...) given together are one recording, in their order; every other bag is its own."""
-    out: list[list[Path]] = []
-    split: dict[tuple[Path, str], list[tuple[int, Path]]] = {}
-    for bag in bags:
-        match = SPLIT_NAME.match(bag.name)
-        if match and bag.is_file():
-            key = (bag.parent, match["prefix"])
-            if key not in split:
-                split[key] = []
-                out.append([])  # its place, filled below
-            split[key].append((int(match["number"]), bag))
-        else:
-            out.append([bag])
-    groups = iter(sorted(parts) for parts in split.values())
-    return [r if r else [p for _, p in next(groups)] for r in out]
-
-
 def _cut_warnings(bags: list[Path], grasp) -> list[str]:
     """A grasp the recording's end cut short; streams before the first goal, the rest of a
-    grasp begun in an earlier part of a split recording."""
+    grasp begun in an earlier part of a split recording; a controlled joint never recorded."""
     name = " + ".join(str(b) for b in bags)
     out = []
     if grasp.ended_by == "end of bag":
         hint = ""
-        if SPLIT_NAME.match(bags[-1].name):
+        if inputs.is_split_part(bags[-1]):
             hint = "; the next part of a split recording? give all its parts together"
         out.append(
             f"{name}: grasp {grasp.index} cut by the end of the recording ({grasp.status}){hint}"
         )
-    if grasp.unclaimed_before > 0 and SPLIT_NAME.match(bags[0].name):
+    if grasp.unclaimed_before > 0 and inputs.is_split_part(bags[0]):
         out.append(
             f"{name}: {grasp.unclaimed_before:.2f} s recorded before its first goal, not "
             "analysed: the rest of a grasp from the previous part of a split recording? give "
             "all its parts together"
         )
+    if grasp.tactile_at_bag_time:
+        out.append(
+            f"{name}: grasp {grasp.index}: the tactile stamps are "
+            f"{grasp.tactile_clock_offset:+.3f} s from the recording's clock (clocks not "
+            "synchronised?): forces placed at their bag time"
+        )
+    if grasp.joint_t is not None and grasp.joint_t.size:
+        for k, joint in enumerate(grasp.joints):
+            if not np.isfinite(grasp.joint_position[:, k]).any():
+                out.append(
+                    f"{name}: grasp {grasp.index}: joint {joint} is never in the joint "
+                    "states (a misspelt --joints?)"
+                )
     return out
 
 
-def _analyze_part(bags: list[Path], part: Part, settings: Settings, folder: Path) -> _PartResult:
+def file_stems(runs: list[list[Path]]) -> list[str]:
+    """A name per recording for its files: the bag's, with its folder's where two recordings
+    share a name (per-condition folders each with trial_1.bag), numbered if still shared."""
+    names = [_safe(r[0].name.removesuffix(".bag")) for r in runs]
+    stems = [
+        _safe(f"{r[0].parent.name}_{n}") if names.count(n) > 1 else n
+        for r, n in zip(runs, names, strict=True)
+    ]
+    return [f"{s}_{k}" if stems.count(s) > 1 else s for k, s in enumerate(stems)]
+
+
+def _analyze_part(
+    bags: list[Path], part: Part, settings: Settings, folder: Path, name: str | None = None
+) -> _PartResult:
     result = _PartResult()
     try:
         for grasp in read_grasps(bags, settings.topics, part, settings.joints, settings.compiled):
-            if settings.window is not None:
-                grasp = grasp.window(*settings.window)
-            e, m = grasp_metrics.measure(grasp, settings.threshold, settings.goal)
+            e, m = grasp_metrics.measure(grasp, settings.threshold, settings.goal, settings.window)
+            _, grasp = grasp_metrics.windowed(grasp, settings.window)  # what was measured
             result.metrics.append(m)
             result.segments += grasp_metrics.segment_measures(grasp, e, settings.goal)
             result.warnings += _cut_warnings(bags, grasp)
-            stem = f"{_safe(bags[0].name.removesuffix('.bag'))}_grasp{grasp.index}"
+            stem = f"{name or _safe(bags[0].name.removesuffix('.bag'))}_grasp{grasp.index}"
             if settings.export:
                 result.series += series.export(grasp, folder / "series", stem)
             if not m.contact:
@@ -149,7 +157,7 @@ def _analyze_part(bags: list[Path], part: Part, settings: Settings, folder: Path
                 path = folder / "figures" / f"{stem}.{settings.fmt}"
                 result.figures.append(figures.save(fig, path))
             if grasp.tactile.size:
-                during = grasp.tactile_t <= grasp.end
+                during = (grasp.tactile_t >= 0.0) & (grasp.tactile_t <= grasp.end)
                 t, f = figures.thin(grasp.tactile_t[during], grasp.tactile[during].mean(axis=1))
                 result.traces.append((len(result.metrics) - 1, t, f))
     except BagError as error:
@@ -158,7 +166,7 @@ def _analyze_part(bags: list[Path], part: Part, settings: Settings, folder: Path
 
 
 def _is_long(bag: Path) -> bool:
-    return bag.is_file() and bag.stat().st_size >= SPLIT_BYTES
+    return inputs.is_file(bag) and bag.stat().st_size >= SPLIT_BYTES
 
 
 def _parts(
@@ -223,7 +231,7 @@ def analyze(
     settings = settings or Settings()
     out = prepare_output(out)
     workers = workers or os.cpu_count() or 1
-    runs = recordings([Path(b) for b in bags])
+    runs, split_warnings = inputs.recordings([Path(b) for b in bags])
     long = any(_is_long(b) for r in runs for b in r)
     compiled = settings.compiled is not False and column_batches.compiled_reader_available()
     parallel = workers > 1 and (len(runs) > 1 or (long and not compiled))
@@ -234,6 +242,7 @@ def analyze(
         for part in _parts(r, settings.topics, workers, pool, settings.compiled)
     ]
     remaining = {tuple(r): sum(1 for j, _ in jobs if j == r) for r in runs}
+    stems = dict(zip(map(tuple, runs), file_stems(runs), strict=True))
 
     def done(recording):
         remaining[tuple(recording)] -= 1
@@ -243,7 +252,9 @@ def analyze(
 
     if pool is not None:
         with pool:
-            futures = [pool.submit(_analyze_part, r, p, settings, out) for r, p in jobs]
+            futures = [
+                pool.submit(_analyze_part, r, p, settings, out, stems[tuple(r)]) for r, p in jobs
+            ]
             results = []
             for (r, _), future in zip(jobs, futures, strict=True):
                 results.append(future.result())
@@ -251,10 +262,10 @@ def analyze(
     else:
         results = []
         for r, part in jobs:
-            results.append(_analyze_part(r, part, settings, out))
+            results.append(_analyze_part(r, part, settings, out, stems[tuple(r)]))
             done(r)
 
-    result = Analysis(errors=list(errors))
+    result = Analysis(errors=list(errors), warnings=split_warnings)
     failed = {tuple(r) for (r, _), part in zip(jobs, results, strict=True) if part.error}
     key = tables.grouper(group_pattern)
     traces: dict[str, list] = {}
@@ -310,7 +321,7 @@ def _write_report(result: Analysis, out: Path, traces, settings: Settings, key) 
     if without:
         parts += [
             "Grasps without contact (releases, empty closes): "
-            + ", ".join(f"{Path(m.bag).name}#{m.grasp} ({m.status})" for m in without),
+            + ", ".join(f"{m.bag}#{m.grasp} ({m.status})" for m in without),
             "",
         ]
     if result.warnings:
@@ -320,25 +331,3 @@ def _write_report(result: Analysis, out: Path, traces, settings: Settings, key) 
     result.report = out / "analysis.md"
     result.report.write_text("\n".join(parts).rstrip("\n") + "\n")
     return result
-
-
-def expand_inputs(paths: Sequence[Path]) -> tuple[list[Path], list[str]]:
-    """Bag files from files and folders, and one line for each input that is not one: a
-    folder without bags, a ROS 2 bag (its folder, .db3 or .mcap), an unfinished .bag.active."""
-    bags, errors = [], []
-    for path in map(Path, paths):
-        if not path.is_dir():
-            bags.append(path)  # read_grasps names whatever is wrong with it
-            continue
-        if (path / "metadata.yaml").exists():
-            errors.append(f"{path}: a ROS 2 bag: not supported (record with ROS 1's rosbag)")
-            continue
-        found = sorted(path.glob("*.bag"))
-        others = sorted(
-            p for pattern in ("*.bag.active", "*.db3", "*.mcap") for p in path.glob(pattern)
-        )
-        others += sorted(p for p in path.iterdir() if p.is_dir() and (p / "metadata.yaml").exists())
-        bags += found + others  # the others are reported by check_path, one line each
-        if not found and not others:
-            errors.append(f"{path}: no bags in it (*.bag)")
-    return bags, errors

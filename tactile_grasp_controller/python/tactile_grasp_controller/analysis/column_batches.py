@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import sqlite3
+import struct
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -106,16 +107,35 @@ def check_path(path: Path) -> None:
         raise BagError(f"{path}: a ROS 2 bag: not supported (record with ROS 1's rosbag)")
     if path.is_dir():
         raise BagError(f"{path}: a folder, not a bag")
-    if path.name.endswith(".active"):
-        raise BagError(
-            f"{path}: an unfinished recording (.active, not indexed): run "
-            f"`rosbag reindex {path}` and analyse the .bag it writes"
-        )
     if path.stat().st_size == 0:
         raise BagError(f"{path}: empty file")
     with open(path, "rb") as stream:
-        if not stream.read(13).startswith(b"#ROSBAG V2.0"):
-            raise BagError(f"{path}: not a ROS 1 bag (no '#ROSBAG V2.0' line)")
+        head = stream.read(4096)
+    if not head.startswith(b"#ROSBAG V2.0\n"):
+        raise BagError(f"{path}: not a ROS 1 bag (no '#ROSBAG V2.0' line)")
+    # A recording still open (or killed) has no index yet; `rosbag reindex` rewrites a
+    # .bag.active in place, after which it is read like any bag.
+    if path.name.endswith(".active") and not _index_pos(head):
+        raise BagError(
+            f"{path}: an unfinished recording (.active, not indexed): run "
+            f"`rosbag reindex {path}`, then analyse it again"
+        )
+
+
+def _index_pos(head: bytes) -> int:
+    """The file header record's index_pos (0: not indexed, or no such field)."""
+    at = len(b"#ROSBAG V2.0\n")
+    if len(head) < at + 4:
+        return 0
+    (length,) = struct.unpack_from("<I", head, at)
+    fields, at = head[at + 4 : at + 4 + length], 0
+    while at + 4 <= len(fields):
+        (size,) = struct.unpack_from("<I", fields, at)
+        field = fields[at + 4 : at + 4 + size]
+        if field.startswith(b"index_pos=") and len(field) == 18:
+            return struct.unpack_from("<Q", field, 10)[0]
+        at += 4 + size
+    return 0
 
 
 def _reindex_hint(path: Path, reason: str) -> str:
@@ -415,13 +435,29 @@ def batches(
     read = _compiled_batches if use_compiled else _rosbags_batches
     for path in paths:
         path = Path(path)
-        check_path(path)
         try:
+            check_path(path)
             yield from read(path, topics, others, names, start, stop, batch_messages)
         except (BagError, MemoryError, KeyboardInterrupt):
             raise
+        except OSError as error:  # permissions, I/O errors, a name too long
+            raise BagError(f"{path}: cannot be read: {error.strerror or error}") from error
         except sqlite3.DatabaseError as error:  # pragma: no cover - rosbags on a .db3
             raise BagError(f"{path}: a ROS 2 bag: not supported") from error
         except Exception as error:  # rosbags raises many kinds on corrupt data: one line each
             reason = (str(error) or type(error).__name__).splitlines()[0]
             raise BagError(_reindex_hint(path, reason)) from error
+
+
+def time_range(path: Path) -> tuple[int, int] | None:
+    """ns: a bag's first and last message time (None: no messages, or unreadable), from its
+    chunk infos with the compiled reader (no message is read), else from rosbags' index."""
+    try:
+        if compiled_reader_available():
+            return _bag_columns.Reader(str(path), {}, []).time_range
+        from rosbags.highlevel import AnyReader
+
+        with AnyReader([Path(path)], default_typestore=messages.typestore()) as reader:
+            return (reader.start_time, reader.end_time - 1) if reader.message_count else None
+    except Exception:  # the analysis of the bag itself names what is wrong with it
+        return None

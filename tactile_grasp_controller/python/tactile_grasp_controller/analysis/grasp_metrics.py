@@ -82,7 +82,7 @@ class GraspMetrics:
 
 def smoothed(t: np.ndarray, values: np.ndarray, window: float = SMOOTHING) -> np.ndarray:
     """Moving average over `window` seconds, for samples at their median spacing."""
-    if values.shape[0] < 2:
+    if values.shape[0] < 2 or values.shape[1] == 0:
         return values.copy()
     dt = float(np.median(np.diff(t))) or window
     n = max(1, round(window / dt))
@@ -192,7 +192,7 @@ def events(
     else:
         above = grasp.tactile > threshold
         first = [_onset(grasp.tactile_t, above[:, s]) for s in range(n)]
-        closure = None if None in first else max(first)
+        closure = None if not first or None in first else max(first)
     segment = segment_at(goal_segments(grasp, goal), closure)
     reached = None
     forces = forces or GoalForces.of(grasp)
@@ -225,6 +225,14 @@ def travel_after_first_contact(grasp: Grasp, e: GraspEvents) -> float:
     return abs(_joint_at(grasp, joint, e.force_closure) - _joint_at(grasp, joint, e.first))
 
 
+def windowed(grasp: Grasp, window: tuple[float | None, float | None] | None):
+    """(the grasp up to the window's end, the grasp within the window): the events come
+    from the first, the measures from the second."""
+    if window is None:
+        return grasp, grasp
+    return grasp.window(None, window[1]), grasp.window(*window)
+
+
 def _nan_if_none(x) -> float:
     return math.nan if x is None else float(x)
 
@@ -235,12 +243,11 @@ def measure(
     goal: float | None = None,
     window: tuple[float | None, float | None] | None = None,
 ) -> tuple[GraspEvents, GraspMetrics]:
-    """The events and measures of one grasp; `window` (s since the goal): only the data in
-    it, as `--window`."""
-    if window is not None:
-        grasp = grasp.window(*window)
+    """The events and measures of one grasp; `window` (s since the goal), as `--window`: the
+    events are found up to its end, the measures only on the data within it."""
+    full, grasp = windowed(grasp, window)
     forces = GoalForces.of(grasp)
-    e = events(grasp, threshold, goal, forces)
+    e = events(full, threshold, goal)
     nan = math.nan
     values = dict(
         time_to_first_contact=nan,
@@ -267,19 +274,20 @@ def measure(
     contact = e.first is not None
     if contact:
         values["time_to_first_contact"] = e.first
-        values["travel_after_first_contact"] = travel_after_first_contact(grasp, e)
+        values["travel_after_first_contact"] = travel_after_first_contact(full, e)
     segments = goal_segments(grasp, goal)
-    if forces.t.size:
+    if forces.smooth.size:  # samples of at least one sensor
         values["peak_force"] = float(forces.smooth.max())
         segment = segment_at(segments, e.force_closure)
         if segment is not None and e.force_closure is not None:
+            begin = max(e.force_closure, window[0] or 0.0) if window else e.force_closure
             values.update(
                 _force_response(
                     forces.t,
                     forces.smooth,
                     forces.raw,
                     segment.goals,
-                    e.force_closure,
+                    begin,
                     segment.judged_until,
                 )
             )
@@ -318,10 +326,12 @@ def step_response(
     after a step to `goals`, within [start, until]."""
     window = (t >= start) & (t <= until)
     tt, ff = t[window], force[window]
-    if tt.size < 2:
+    if tt.size < 2 or not ff.size:
         return math.nan, math.nan
-    beyond = ff / goals - 1.0 if rising else 1.0 - ff / goals
-    overshoot = max(0.0, float(beyond.max()))
+    with np.errstate(divide="ignore", invalid="ignore"):  # a goal of 0 N: a release
+        beyond = ff / goals - 1.0 if rising else 1.0 - ff / goals
+    beyond = beyond[np.isfinite(beyond)]
+    overshoot = max(0.0, float(beyond.max())) if beyond.size else math.nan
     outside = np.flatnonzero((np.abs(ff - goals) > SETTLE_BAND * goals).any(axis=1))
     if outside.size and outside[-1] == tt.size - 1:
         return overshoot, math.nan  # never settled
@@ -423,7 +433,7 @@ def segment_measures(
 
 
 def _slowest(times: list[float | None]) -> float:
-    return math.nan if None in times else max(times)
+    return math.nan if not times or None in times else max(times)
 
 
 def _force_response(t, force, raw, goals, closure, end):

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tactile_grasp_controller.analysis import column_batches
+from tactile_grasp_controller.analysis import column_batches, inputs
 from tactile_grasp_controller.analysis.column_batches import KINDS, BagError, Names
 
 __all__ = ["BagError", "Grasp", "JointMap", "Part", "TopicNames", "goal_times", "read_grasps"]
@@ -39,6 +39,10 @@ STATUS_NAMES = {
 }
 RESULT_WAIT = 2.0  # s after a preemption that its result may still arrive
 TAIL = 1.0  # s of data kept after a result (the figures show the release begin)
+# s: the tactile stamps are used when bag time minus stamp lies within this (transport and
+# acquisition delay); otherwise their clock is not the recorder's, and bag time is used.
+CLOCK_AGREEMENT = (-0.05, 1.0)
+NEVER_ACTIVE = {5, 8}  # REJECTED, RECALLED: the goal preempted nothing
 
 
 @dataclass(frozen=True)
@@ -101,28 +105,34 @@ class JointMap:
 
     @classmethod
     def from_controller_yaml(cls, path: Path) -> JointMap:
-        """The `joints` (and the sensors' names) of a controller's YAML: the grasp parameters
-        (config/tiago_gripper.yaml) or a controller_manager file (tiago_gripper_controllers)."""
+        """The `joints` of a controller's YAML: the grasp parameters (config/tiago_gripper.yaml)
+        or a controller_manager file. Of several controllers, the TactileGraspController; if
+        none is one, a ValueError naming them (give --joints)."""
         import yaml
 
-        def find(node):
+        def find(node, name, found):
             if isinstance(node, dict):
                 if isinstance(node.get("joints"), list):
-                    return node
-                for value in node.values():
-                    found = find(value)
-                    if found is not None:
-                        return found
-            return None
+                    found.append((name, node))
+                for key, value in node.items():
+                    find(value, str(key), found)
+            return found
 
         try:
             data = yaml.safe_load(Path(path).read_text())
         except (OSError, yaml.YAMLError) as error:
             raise ValueError(f"{path}: {str(error).splitlines()[0]}") from error
-        node = find(data)
-        if node is None:
+        found = find(data, "", [])
+        tactile = [n for n in found if "TactileGraspController" in str(n[1].get("type", ""))]
+        if len(tactile) == 1 or len(found) == 1:
+            return cls(tuple(str(j) for j in (tactile or found)[0][1]["joints"]))
+        if not found:
             raise ValueError(f"{path}: no `joints` list in it")
-        return cls(tuple(str(j) for j in node["joints"]))
+        names = ", ".join(name or "(top level)" for name, _ in found)
+        raise ValueError(
+            f"{path}: several controllers with joints ({names}) and no single "
+            "TactileGraspController among them: give --joints"
+        )
 
     def joint_of(self, sensor: str, joints: Sequence[str]) -> str | None:
         for s, j in self.sensor_joint:
@@ -169,6 +179,13 @@ class Grasp:
     object_gap: np.ndarray = None  # m, between the fingertips
     parts: list[Path] = field(default_factory=list)  # the bags of a split recording
     unclaimed_before: float = 0.0  # s of streams recorded before the recording's first goal
+    tactile_clock_offset: float = 0.0  # s, median of bag time minus the tactile stamps
+
+    @property
+    def tactile_at_bag_time(self) -> bool:
+        """The tactile stamps were on another clock: forces placed at bag time."""
+        low, high = CLOCK_AGREEMENT
+        return not low <= self.tactile_clock_offset <= high
 
     @property
     def controller(self) -> str:
@@ -232,6 +249,7 @@ class _Builder:
         self.slices = {kind: [] for kind in KINDS}
         self.objects: list[tuple[int, object]] = []
         self.unclaimed_before = 0.0
+        self.rejected: list[_Builder] = []  # goals rejected while this grasp went on
 
     @property
     def collecting_until(self) -> float:
@@ -304,6 +322,11 @@ class _Builder:
 
         if tactile["t"].size:
             stamps = np.where(tactile["stamp"] > 0, tactile["stamp"], tactile["t"])
+            # The forces at their acquisition stamps, unless those are on another clock than
+            # the recording (every other stream is at bag time).
+            g.tactile_clock_offset = float(np.median(tactile["t"] - stamps)) * 1e-9
+            if not CLOCK_AGREEMENT[0] <= g.tactile_clock_offset <= CLOCK_AGREEMENT[1]:
+                stamps = tactile["t"]
             g.tactile_t = relative(stamps)
             g.tactile = _by_name(tactile, "force", lists, sensors)
         else:  # forces from the grasp state when only that was recorded
@@ -374,28 +397,34 @@ class _Segmenter:
         self.waiting: deque[_Builder] = deque()  # ended by a next goal, their result to come
         self.index = part.first_index
         self.first_data_ns: int | None = None  # of the streams, before any goal
+        self.closed = False  # a part's end reached: only results are still taken
         self.last_ns = 0
 
     def run(self, compiled) -> Iterator[Grasp]:
         topics = self.topics
         seen_forces = False
+        # A part is read RESULT_WAIT past its end: the result of its last goal, preempted by
+        # the next part's first, comes just after.
+        stop = self.part.stop
+        if stop is not None:
+            stop += round(RESULT_WAIT * 1e9)
         for batch in column_batches.batches(
             self.paths,
             topics.columns(),
             topics.others(),
             self.names,
             self.part.start,
-            self.part.stop,
+            stop,
             compiled=compiled,
         ):
             seen_forces = seen_forces or any(
                 batch.columns[k]["t"].size for k in ("tactile", "grasp_state")
             )
             yield from self._batch(batch)
-        if self.current is None and not self.waiting:
+        if self.index == self.part.first_index:
             where = " nor ".join((topics.goal, topics.command))
             hint = ""
-            if len(self.paths) == 1 and re.search(r"_\d+\.bag$", self.paths[0].name):
+            if len(self.paths) == 1 and inputs.is_split_part(self.paths[0]):
                 hint = "; a later part of a split recording? give all its parts together"
             raise BagError(f"{self._name()}: no goal recorded (neither {where}){hint}")
         if not seen_forces:
@@ -405,20 +434,23 @@ class _Segmenter:
             )
         end = self.part.stop if self.part.stop is not None else self.last_ns
         while self.waiting:
-            yield self._finish(self.waiting.popleft())
+            yield from self._finished(self.waiting.popleft())
         if self.current is not None:
-            yield self._finish(self.current, end)
+            yield from self._finished(self.current, end)
 
     def _name(self) -> str:
         return " + ".join(str(p) for p in self.paths)
 
-    def _finish(self, builder: _Builder, last_ns: int | None = None) -> Grasp:
-        return builder.grasp(
+    def _finished(self, builder: _Builder, last_ns: int | None = None) -> Iterator[Grasp]:
+        """The builder's grasp, then the goals rejected while it went on."""
+        yield builder.grasp(
             last_ns if last_ns is not None else self.last_ns,
             self.names,
             self.joint_map,
             self.paths if len(self.paths) > 1 else [],
         )
+        for rejected in builder.rejected:
+            yield from self._finished(rejected, rejected.end_ns)
 
     def _batch(self, batch) -> Iterator[Grasp]:
         topics = self.topics
@@ -437,13 +469,18 @@ class _Segmenter:
                 hi = int(np.searchsorted(cols["t"], t_ns, side="left"))
                 if self.current is not None:
                     self.current.add(kind, cols, cursor[kind], hi)
-                elif hi > cursor[kind] and self.first_data_ns is None:
+                elif hi > cursor[kind] and self.first_data_ns is None and not self.closed:
                     self.first_data_ns = int(cols["t"][cursor[kind]])
                 cursor[kind] = max(cursor[kind], hi)
 
         for m in events:
+            if m.topic in (topics.goal, topics.command) and self.closed:
+                continue  # the next part's
             if m.topic in (topics.goal, topics.command):
                 fill_until(m.t)
+                if self.part.stop is not None and m.t >= self.part.stop:
+                    self._close(m.t)  # the next part's first goal ends this part's last
+                    continue
                 on_command = m.topic == topics.command
                 if self.current is not None:
                     if self.current.end_ns is None:
@@ -466,6 +503,14 @@ class _Segmenter:
         fill_until(np.iinfo(np.int64).max)
         yield from self._resolved(last)
 
+    def _close(self, t_ns: int) -> None:
+        if self.current is not None:
+            if self.current.end_ns is None:
+                self.current.end_ns, self.current.ended_by = t_ns, "next goal"
+            self.waiting.append(self.current)
+        self.current = None
+        self.closed = True
+
     def _result(self, m) -> None:
         msg = m.decode()
         goal_id = str(msg.status.goal_id.id)
@@ -482,6 +527,26 @@ class _Segmenter:
             and (goal_id == c.goal_id or not goal_id or not c.goal_id)
         ):
             c.take_result(msg, m.t, current=True)
+            if int(msg.status.status) in NEVER_ACTIVE:
+                self._resume_before(c)
+
+    def _resume_before(self, rejected: _Builder) -> None:
+        """A goal the server rejected never became active: the grasp it seemed to end goes
+        on, with what was recorded meanwhile; the rejected goal is a row of its own."""
+        if not self.waiting:
+            return
+        previous = self.waiting[-1]
+        if previous.ended_by != "next goal" or previous.end_ns != rejected.start_ns:
+            return
+        self.waiting.pop()
+        for kind in KINDS:
+            previous.slices[kind] += rejected.slices[kind]
+            rejected.slices[kind] = []
+        previous.objects += rejected.objects
+        rejected.objects = []
+        previous.end_ns, previous.ended_by = None, "end of bag"
+        previous.rejected.append(rejected)
+        self.current = previous
 
     def _resolved(self, now_ns: int) -> Iterator[Grasp]:
         """Waiting grasps, in order, once their result came or cannot come any more."""
@@ -489,7 +554,7 @@ class _Segmenter:
             head = self.waiting[0]
             if head.status == "unfinished" and now_ns < head.end_ns + RESULT_WAIT * 1e9:
                 return
-            yield self._finish(self.waiting.popleft())
+            yield from self._finished(self.waiting.popleft())
 
 
 def goal_times(path: str | Path, topics: TopicNames = DEFAULT_TOPICS) -> list[int]:

@@ -55,7 +55,7 @@ def mean_std(values: Sequence[float]) -> tuple[float, float, int]:
     v = np.asarray([x for x in values if not math.isnan(x)], dtype=float)
     if not v.size:
         return math.nan, math.nan, 0
-    return float(v.mean()), float(v.std(ddof=1)) if v.size > 1 else 0.0, int(v.size)
+    return float(v.mean()), float(v.std(ddof=1)) if v.size > 1 else math.nan, int(v.size)
 
 
 def used_columns(metrics: Sequence[GraspMetrics]):
@@ -118,7 +118,7 @@ def number(value):
     """A CSV cell: floats to the microsecond, micrometre or micronewton, without the noise of
     binary fractions or of a float32 stamp (1.06, not 1.0600000000000001 or 1.0599999427)."""
     if isinstance(value, float):
-        return "nan" if math.isnan(value) else f"{round(value, 6):.16g}"
+        return "nan" if math.isnan(value) else repr(round(value, 6))
     return "" if value is None else value
 
 
