@@ -23,21 +23,21 @@ from tactile_grasp_controller.analysis import (
     figures,
     grasp_metrics,
     inputs,
+    report_writer,
     series,
     tables,
 )
+from tactile_grasp_controller.analysis.joint_map import NO_JOINT_MAP, JointMap
 from tactile_grasp_controller.analysis.recording import (
     DEFAULT_TOPICS,
     WHOLE,
     BagError,
-    JointMap,
     Part,
     TopicNames,
     goal_times,
     read_grasps,
 )
 
-NO_JOINT_MAP = JointMap()
 SPLIT_BYTES = 50e6  # without the compiled reader, bags larger than this are split at goals
 
 
@@ -285,49 +285,4 @@ def analyze(
         result.figures += part.figures
         result.series += part.series
         result.warnings += part.warnings
-    return _write_report(result, out, traces, settings, key)
-
-
-def _write_report(result: Analysis, out: Path, traces, settings: Settings, key) -> Analysis:
-    summary = tables.summary(result.metrics, key)
-    columns = tables.used_columns(result.metrics)
-    tables.write_grasps_csv(result.metrics, out / "grasps.csv")
-    tables.write_rows_csv(
-        result.segments,
-        out / "segments.csv",
-        list(grasp_metrics.SegmentMeasures.__dataclass_fields__),
-    )
-    tables.write_summary_csv(summary, out / "summary.csv")
-    parts = ["# Grasp analysis", ""]
-    window = ""
-    if settings.window is not None:
-        lo, hi = settings.window
-        window = f" Window: {lo or 0:g} s to {'the end' if hi is None else f'{hi:g} s'}."
-    parts += [
-        f"{len(result.metrics)} grasps analysed; groups: mean ± std over the grasps with "
-        f"contact (n where a measure is missing from some). f_theta {settings.threshold:g} N."
-        + window,
-        "",
-    ]
-    parts += [tables.summary_markdown(summary, columns), ""]
-    if traces:
-        comparison = figures.save(
-            figures.figure_comparison(traces, settings.threshold),
-            out / "figures" / f"comparison.{settings.fmt}",
-        )
-        result.figures.append(comparison)
-        parts += [f"![comparison]({comparison.relative_to(out)})", ""]
-    without = [m for m in result.metrics if not m.contact]
-    if without:
-        parts += [
-            "Grasps without contact (releases, empty closes): "
-            + ", ".join(f"{m.bag}#{m.grasp} ({m.status})" for m in without),
-            "",
-        ]
-    if result.warnings:
-        parts += ["## Grasps cut short", ""] + [f"- {w}" for w in result.warnings] + [""]
-    if result.errors:
-        parts += ["## Inputs that could not be analysed", ""] + [f"- {e}" for e in result.errors]
-    result.report = out / "analysis.md"
-    result.report.write_text("\n".join(parts).rstrip("\n") + "\n")
-    return result
+    return report_writer.write(result, out, traces, settings, key)

@@ -11,7 +11,6 @@ longest grasp, not by the recording.
 
 from __future__ import annotations
 
-import re
 from collections import deque
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field, replace
@@ -21,6 +20,7 @@ import numpy as np
 
 from tactile_grasp_controller.analysis import column_batches, inputs
 from tactile_grasp_controller.analysis.column_batches import KINDS, BagError, Names
+from tactile_grasp_controller.analysis.joint_map import NO_JOINT_MAP, JointMap
 
 __all__ = ["BagError", "Grasp", "JointMap", "Part", "TopicNames", "goal_times", "read_grasps"]
 
@@ -73,74 +73,6 @@ class TopicNames:
 
 
 DEFAULT_TOPICS = TopicNames()
-
-
-def _tokens(name: str) -> set[str]:
-    return set(re.split(r"[^A-Za-z0-9]+", name.lower())) - {""}
-
-
-@dataclass(frozen=True)
-class JointMap:
-    """The controlled joints and which one carries each sensor, when the recording does not say.
-
-    joints: the controller's joints (empty: the grasp state's, else the goal's).
-    sensor_joint: (sensor, joint) pairs; a sensor not listed is on the one controlled joint
-    whose name holds the sensor's name as a word (left -> gripper_left_finger_joint)."""
-
-    joints: tuple[str, ...] = ()
-    sensor_joint: tuple[tuple[str, str], ...] = ()
-
-    @classmethod
-    def parse(cls, text: str) -> JointMap:
-        """'j1,j2' (the controlled joints) or 'left=j1,right=j2' (sensors on joints)."""
-        items = [item.strip() for item in text.split(",") if item.strip()]
-        if not items:
-            raise ValueError("--joints: no joint named")
-        pairs = [tuple(part.strip() for part in item.split("=", 1)) for item in items]
-        if all(len(p) == 2 and all(p) for p in pairs):
-            return cls(tuple(j for _, j in pairs), tuple(pairs))
-        if any("=" in item for item in items):
-            raise ValueError(f"--joints {text!r}: use j1,j2 or sensor=joint,sensor=joint")
-        return cls(tuple(items))
-
-    @classmethod
-    def from_controller_yaml(cls, path: Path) -> JointMap:
-        """The `joints` of a controller's YAML: the grasp parameters (config/tiago_gripper.yaml)
-        or a controller_manager file. Of several controllers, the TactileGraspController; if
-        none is one, a ValueError naming them (give --joints)."""
-        import yaml
-
-        def find(node, name, found):
-            if isinstance(node, dict):
-                if isinstance(node.get("joints"), list):
-                    found.append((name, node))
-                for key, value in node.items():
-                    find(value, str(key), found)
-            return found
-
-        try:
-            data = yaml.safe_load(Path(path).read_text())
-        except (OSError, yaml.YAMLError) as error:
-            raise ValueError(f"{path}: {str(error).splitlines()[0]}") from error
-        found = find(data, "", [])
-        tactile = [n for n in found if "TactileGraspController" in str(n[1].get("type", ""))]
-        if len(tactile) == 1 or len(found) == 1:
-            return cls(tuple(str(j) for j in (tactile or found)[0][1]["joints"]))
-        if not found:
-            raise ValueError(f"{path}: no `joints` list in it")
-        names = ", ".join(name or "(top level)" for name, _ in found)
-        raise ValueError(
-            f"{path}: several controllers with joints ({names}) and no single "
-            "TactileGraspController among them: give --joints"
-        )
-
-    def joint_of(self, sensor: str, joints: Sequence[str]) -> str | None:
-        for s, j in self.sensor_joint:
-            if s == sensor:
-                return j
-        words = _tokens(sensor)
-        matches = [j for j in joints if words and words <= _tokens(j)]
-        return matches[0] if len(matches) == 1 else None
 
 
 @dataclass
@@ -214,6 +146,11 @@ class Grasp:
         return cut
 
 
+COMPACTED = {"joint_states": "position", "controller_state": "desired"}  # what is used
+# The grasp state first: its joint names say which joints the joint streams keep.
+FILL_ORDER = ("grasp_state", "tactile", "joint_states", "controller_state")
+
+
 def _by_name(columns, key: str, name_lists, order: Sequence[str]) -> np.ndarray:
     """The `key` matrix of some columns with its channels in `order`, NaN where missing."""
     values = columns[key]
@@ -250,6 +187,7 @@ class _Builder:
         self.objects: list[tuple[int, object]] = []
         self.unclaimed_before = 0.0
         self.rejected: list[_Builder] = []  # goals rejected while this grasp went on
+        self.joint_order = list(self.goal_joints)  # and the grasp state's: what is kept
 
     @property
     def collecting_until(self) -> float:
@@ -265,14 +203,29 @@ class _Builder:
         if current:
             self.end_ns, self.ended_by = t, "result"
 
-    def add(self, kind: str, columns: dict, lo: int, hi: int) -> None:
+    def add(self, kind: str, columns: dict, lo: int, hi: int, names: Names, joints) -> None:
+        """Rows lo:hi of a batch's columns. Joint streams are kept for `joints` only (a
+        TIAGo's /joint_states has 14 joints; the grasp needs the controlled ones)."""
         if hi <= lo:
             return
         limit = self.collecting_until
         if np.isfinite(limit):
             hi = lo + int(np.searchsorted(columns["t"][lo:hi], limit, side="right"))
-        if hi > lo:
-            self.slices[kind].append({c: a[lo:hi] for c, a in columns.items()})
+        if hi <= lo:
+            return
+        rows = {c: a[lo:hi] for c, a in columns.items()}
+        if kind == "grasp_state":
+            for u in np.unique(rows["joint_names"]):
+                self.joint_order += [j for j in names.lists[u] if j not in self.joint_order]
+        elif kind in COMPACTED:
+            key = COMPACTED[kind]
+            order = list(dict.fromkeys([*joints, *self.joint_order]))
+            rows = {
+                "t": rows["t"],
+                "names": np.full(hi - lo, names.index(order), dtype=np.int32),
+                key: _by_name(rows, key, names.lists, order),
+            }
+        self.slices[kind].append(rows)
 
     def grasp(self, last_ns: int, names: Names, joint_map: JointMap, parts) -> Grasp:
         end_ns = self.end_ns if self.end_ns is not None else last_ns
@@ -377,7 +330,7 @@ def read_grasps(
     path: str | Path | Sequence[str | Path],
     topics: TopicNames = DEFAULT_TOPICS,
     part: Part = WHOLE,
-    joints: JointMap = JointMap(),
+    joints: JointMap = NO_JOINT_MAP,
     compiled: bool | None = None,
 ) -> Iterator[Grasp]:
     """The grasps of one bag, or of the parts of one split recording given in order (a grasp
@@ -464,11 +417,13 @@ class _Segmenter:
         self.last_ns = max(self.last_ns, last)
 
         def fill_until(t_ns: int) -> None:
-            for kind in KINDS:
+            for kind in FILL_ORDER:
                 cols = columns[kind]
                 hi = int(np.searchsorted(cols["t"], t_ns, side="left"))
                 if self.current is not None:
-                    self.current.add(kind, cols, cursor[kind], hi)
+                    self.current.add(
+                        kind, cols, cursor[kind], hi, self.names, self.joint_map.joints
+                    )
                 elif hi > cursor[kind] and self.first_data_ns is None and not self.closed:
                     self.first_data_ns = int(cols["t"][cursor[kind]])
                 cursor[kind] = max(cursor[kind], hi)
