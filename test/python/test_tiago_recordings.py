@@ -466,3 +466,114 @@ def test_a_misspelt_joint_is_named(tmp_path):
     assert any(
         "gripper_left_fingr_joint is never" in w for w in analyze._cut_warnings([path], grasp)
     )
+
+
+def _split(full, tmp_path, names, at):
+    """`full`'s records in parts cut at bag times `at` (s), saved under `names`."""
+    cuts = [round((tb.EPOCH + a) * 1e9) for a in at]
+    parts = [tb.Session() for _ in names]
+    for r in full.records:
+        parts[sum(r[4] >= c for c in cuts)].records.append(r)
+    return [p.save(tmp_path / n) for p, n in zip(parts, names, strict=True)]
+
+
+def test_two_split_sessions_with_one_prefix_are_two_recordings(tmp_path):
+    a = _split(
+        three_goals(),
+        tmp_path,
+        ["s_2026-12-15-10-00-00_0.bag", "s_2026-12-15-10-00-11_1.bag"],
+        [11.5],
+    )
+    later = three_goals()
+    later.records = [(*r[:4], r[4] + 3600 * 10**9, r[5]) for r in later.records]
+    b = _split(
+        later, tmp_path, ["s_2026-12-15-11-00-00_0.bag", "s_2026-12-15-11-00-11_1.bag"], [3611.5]
+    )
+    runs, warnings = inputs.recordings(sorted([*a, *b]))
+    assert runs == [a, b] and not warnings
+
+
+def test_rosbags_default_names_and_a_reindexed_last_part_are_joined(tmp_path):
+    """rosbag record --split without -o: DATE_N.bag; killed: the last part .bag.active."""
+    parts = _split(three_goals(), tmp_path, ["2026-12-15-10-00-00_0.bag", "p1"], [11.5])
+    last = parts[1].rename(tmp_path / "2026-12-15-10-00-11_1.bag.active")
+    runs, _ = inputs.recordings([parts[0], last])
+    assert runs == [[parts[0], last]]
+    for compiled in (False, True) if column_batches.compiled_reader_available() else (False,):
+        _, rows = measure_all([parts[0], last], compiled)
+        assert [r.status for r in rows] == ["succeeded", "preempted", "unfinished"]
+
+
+def test_trials_recorded_back_to_back_are_not_joined(tmp_path):
+    first = tb.Session()
+    first.goal(0.0, "g")
+    first.grasp(0.0, 4.0)
+    first.result(4.0, "g", status=3)
+    second = tb.Session()
+    second.epoch = tb.EPOCH + 6.0  # 2 s after the first trial's last message
+    second.goal(0.0, "g")
+    second.grasp(0.0, 4.0)
+    second.result(4.0, "g", status=3)
+    a, b = first.save(tmp_path / "trial_1.bag"), second.save(tmp_path / "trial_2.bag")
+    assert inputs.recordings([a, b])[0] == [[a], [b]]
+
+
+def test_a_bag_with_rejected_goals_split_across_workers(tmp_path, monkeypatch):
+    s = tb.Session()
+    for g in range(4):
+        start = 10.0 * g
+        s.goal(start, f"g{g}")
+        s.grasp(start, start + 9.5)
+        s.goal(start + 2.0, f"bad{g}")
+        s.result(start + 2.001, f"bad{g}", status=5)
+        s.result(start + 9.5, f"g{g}", status=3)
+    path = s.save(tmp_path / "rejected.bag")
+    assert len(recording.goal_times(path)) == 4
+    monkeypatch.setattr(analyze, "SPLIT_BYTES", 1)
+    monkeypatch.setattr(column_batches, "compiled_reader_available", lambda: False)
+    settings = analyze.Settings(grasp_figures=False, compiled=False)
+    whole = analyze.analyze([path], tmp_path / "one", settings, workers=1)
+    split = analyze.analyze([path], tmp_path / "two", settings, workers=2)
+    assert [m.status for m in whole.metrics] == ["succeeded", "rejected"] * 4
+    assert [comparable(m) for m in split.metrics] == [comparable(m) for m in whole.metrics]
+
+
+@READERS
+def test_stamps_far_behind_bag_time_fall_back_too(tmp_path, compiled):
+    s = three_goals()
+    s.records = [
+        (*r[:5], _restamped(r[5], -round(0.3e9))) if r[0] == "/tactile_forces" else r
+        for r in s.records
+    ]
+    grasps, _ = measure_all(s.save(tmp_path / "late.bag"), compiled)
+    assert grasps[0].tactile_at_bag_time
+
+
+def test_forces_that_name_no_sensor_are_named(tmp_path):
+    s = tb.Session()
+    s.goal(0.0, "g")
+    s.grasp(0.0, 4.5)
+    s.result(4.0, "g", status=3)
+    kind = "tactile_grasp_controller/msg/TactileForces"
+    renamed = []
+    for r in s.records:
+        if r[0] == "/tactile_forces":
+            message = s.store.deserialize_ros1(r[5], kind)
+            message.names = ["a", "b"]
+            r = (*r[:5], bytes(s.store.serialize_ros1(message, kind)))
+        renamed.append(r)
+    s.records = renamed
+    path = s.save(tmp_path / "renamed.bag")
+    [grasp] = list(recording.read_grasps(path))
+    [warning] = [w for w in analyze._cut_warnings([path], grasp) if "name none" in w]
+    assert "left, right" in warning
+    _, m = grasp_metrics.measure(grasp)
+    assert math.isnan(m.settling_time) and math.isnan(m.peak_force)
+
+
+def test_the_same_warning_for_many_grasps_is_one_line():
+    lines = [f"b.bag: grasp {k}: joint x is never in the joint states" for k in range(3)]
+    assert analyze.collapse([*lines, "other"]) == [
+        "b.bag: grasps 0, 1, 2: joint x is never in the joint states",
+        "other",
+    ]

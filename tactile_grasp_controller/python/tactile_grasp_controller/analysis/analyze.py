@@ -97,16 +97,26 @@ def _cut_warnings(bags: list[Path], grasp) -> list[str]:
         out.append(
             f"{name}: grasp {grasp.index} cut by the end of the recording ({grasp.status}){hint}"
         )
-    if grasp.unclaimed_before > 0 and inputs.is_split_part(bags[0]):
+    part = inputs.split_name(bags[0])
+    if grasp.unclaimed_before > 0 and part is not None and part[2] > 0:
         out.append(
             f"{name}: {grasp.unclaimed_before:.2f} s recorded before its first goal, not "
             "analysed: the rest of a grasp from the previous part of a split recording? give "
             "all its parts together"
         )
+    if (
+        grasp.tactile_t is not None
+        and grasp.tactile_t.size
+        and not np.isfinite(grasp.tactile).any()
+    ):
+        out.append(
+            f"{name}: grasp {grasp.index}: {grasp.tactile_t.size} force samples name none of "
+            f"the sensors ({', '.join(grasp.sensors) or 'none named'}): not used"
+        )
     if grasp.tactile_at_bag_time:
         out.append(
             f"{name}: grasp {grasp.index}: the tactile stamps are "
-            f"{grasp.tactile_clock_offset:+.3f} s from the recording's clock (clocks not "
+            f"{grasp.tactile_clock_offset:+.1f} s from the recording's clock (clocks not "
             "synchronised?): forces placed at their bag time"
         )
     if grasp.joint_t is not None and grasp.joint_t.size:
@@ -117,6 +127,32 @@ def _cut_warnings(bags: list[Path], grasp) -> list[str]:
                     "states (a misspelt --joints?)"
                 )
     return out
+
+
+_PER_GRASP = re.compile(r"^(?P<where>.*?): grasp (?P<n>\d+): (?P<what>.*)$")
+
+
+def collapse(warnings: list[str]) -> list[str]:
+    """The same warning about several grasps of one recording as one line."""
+    out: list[str] = []
+    grasps: dict[tuple[str, str], list[str]] = {}
+    for line in warnings:
+        match = _PER_GRASP.match(line)
+        if match is None:
+            out.append(line)
+            continue
+        key = (match["where"], match["what"])
+        if key not in grasps:
+            grasps[key] = []
+            out.append(key)
+        grasps[key].append(match["n"])
+    return [
+        line
+        if isinstance(line, str)
+        else f"{line[0]}: grasp{'s' if len(grasps[line]) > 1 else ''} "
+        f"{', '.join(grasps[line])}: {line[1]}"
+        for line in out
+    ]
 
 
 def file_stems(runs: list[list[Path]]) -> list[str]:
@@ -197,9 +233,9 @@ def _parts(
     firsts = [round(i * len(times) / count) for i in range(count)]
     return [
         Part(
-            start=None if i == 0 else times[first],
-            stop=times[firsts[i + 1]] if i + 1 < count else None,
-            first_index=first,
+            start=None if i == 0 else times[first][0],
+            stop=times[firsts[i + 1]][0] if i + 1 < count else None,
+            first_index=0 if i == 0 else times[first][1],
         )
         for i, first in enumerate(firsts)
     ]
@@ -285,4 +321,5 @@ def analyze(
         result.figures += part.figures
         result.series += part.series
         result.warnings += part.warnings
+    result.warnings = collapse(result.warnings)
     return report_writer.write(result, out, traces, settings, key)

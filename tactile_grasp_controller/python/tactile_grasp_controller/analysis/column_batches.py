@@ -10,9 +10,11 @@ the compiled decoders do not know (an older GraspState, say).
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import sqlite3
 import struct
+import tempfile
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -265,7 +267,10 @@ def _rosbags_batches(
 ) -> Iterator[Batch]:
     from rosbags.highlevel import AnyReader
 
-    with AnyReader([path], default_typestore=messages.typestore()) as reader:
+    with (
+        _as_bag(path) as named,
+        AnyReader([named], default_typestore=messages.typestore()) as reader,
+    ):
         _check_types(path, [(c.topic, c.msgtype) for c in reader.connections], topics)
         kind_of = {topic: kind for kind, topic in topics.items()}
         wanted = [c for c in reader.connections if c.topic in kind_of or c.topic in others]
@@ -297,6 +302,19 @@ def _rosbags_batches(
 
 
 # ---- the compiled reader ----------------------------------------------------------------------
+
+
+@contextlib.contextmanager
+def _as_bag(path: Path):
+    """The path under a .bag name (rosbags knows a bag by its suffix; a reindexed recording
+    keeps its .bag.active)."""
+    if path.suffix == ".bag":
+        yield path
+        return
+    with tempfile.TemporaryDirectory() as folder:
+        link = Path(folder) / (path.name + ".bag")
+        link.symlink_to(path.resolve())
+        yield link
 
 
 def _typestore_for(connections):
@@ -457,7 +475,10 @@ def time_range(path: Path) -> tuple[int, int] | None:
             return _bag_columns.Reader(str(path), {}, []).time_range
         from rosbags.highlevel import AnyReader
 
-        with AnyReader([Path(path)], default_typestore=messages.typestore()) as reader:
+        with (
+            _as_bag(Path(path)) as named,
+            AnyReader([named], default_typestore=messages.typestore()) as reader,
+        ):
             return (reader.start_time, reader.end_time - 1) if reader.message_count else None
     except Exception:  # the analysis of the bag itself names what is wrong with it
         return None

@@ -276,8 +276,8 @@ def measure(
         values["time_to_first_contact"] = e.first
         values["travel_after_first_contact"] = travel_after_first_contact(full, e)
     segments = goal_segments(grasp, goal)
-    if forces.smooth.size:  # samples of at least one sensor
-        values["peak_force"] = float(forces.smooth.max())
+    if np.isfinite(forces.smooth).any():  # samples of at least one sensor
+        values["peak_force"] = float(np.nanmax(forces.smooth))
         segment = segment_at(segments, e.force_closure)
         if segment is not None and e.force_closure is not None:
             begin = max(e.force_closure, window[0] or 0.0) if window else e.force_closure
@@ -326,7 +326,7 @@ def step_response(
     after a step to `goals`, within [start, until]."""
     window = (t >= start) & (t <= until)
     tt, ff = t[window], force[window]
-    if tt.size < 2 or not ff.size:
+    if tt.size < 2 or not np.isfinite(ff).any():
         return math.nan, math.nan
     with np.errstate(divide="ignore", invalid="ignore"):  # a goal of 0 N: a release
         beyond = ff / goals - 1.0 if rising else 1.0 - ff / goals
@@ -441,7 +441,7 @@ def _force_response(t, force, raw, goals, closure, end):
     error, whose spread is the noise the grasp really holds with."""
     after = (t >= closure) & (t <= end)
     tt, ff, rr = t[after], force[after], raw[after]
-    if tt.size < 2:
+    if tt.size < 2 or not np.isfinite(ff).any():
         return {}
     goal = float(np.mean(goals))
     # The slowest sensor decides: every sensor has to get there.

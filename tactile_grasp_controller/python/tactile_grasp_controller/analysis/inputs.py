@@ -17,10 +17,14 @@ from pathlib import Path
 
 from tactile_grasp_controller.analysis import column_batches
 
-SPLIT_NAME = re.compile(
-    r"^(?P<prefix>.+?)(?:_(?P<date>\d{4}-\d{2}-\d{2}-\d{2}-\d{2}-\d{2}))?_(?P<number>\d+)\.bag$"
+DATED = re.compile(  # rosbag record [-o PREFIX] --split: [PREFIX_]DATE_N.bag
+    r"^(?:(?P<prefix>.*)_)?(?P<date>\d{4}-\d{2}-\d{2}-\d{2}-\d{2}-\d{2})_(?P<number>\d+)"
+    r"\.bag(?:\.active)?$"
 )
-MAX_GAP = 5.0  # s of bag time between the end of a part and the beginning of the next
+NUMBERED = re.compile(r"^(?P<prefix>.+)_(?P<number>\d+)\.bag(?:\.active)?$")  # -O PREFIX
+# s of bag time from the last message of a part to the first of the next: a split part goes
+# on at once (a message interval), separate trials recorded back to back do not.
+MAX_GAP = 0.5
 
 
 def _is_dir(path: Path) -> bool:
@@ -37,8 +41,18 @@ def is_file(path: Path) -> bool:
         return False
 
 
+def split_name(path: Path) -> tuple[str, str, int] | None:
+    """(prefix, date or "", part number) of a name rosbag gives the parts of a split recording
+    (the last part still .bag.active if the recording was killed), else None."""
+    match = DATED.match(path.name) or NUMBERED.match(path.name)
+    if match is None:
+        return None
+    groups = match.groupdict()
+    return groups["prefix"] or "", groups.get("date") or "", int(groups["number"])
+
+
 def is_split_part(path: Path) -> bool:
-    return SPLIT_NAME.match(path.name) is not None
+    return split_name(path) is not None
 
 
 def expand_inputs(paths: Sequence[Path]) -> tuple[list[Path], list[str]]:
@@ -75,16 +89,16 @@ def recordings(bags: Sequence[Path]) -> tuple[list[list[Path]], list[str]]:
     is), and one warning line for each part found missing between two given ones."""
     out: list[list[Path]] = []
     warnings: list[str] = []
-    groups: dict[tuple[Path, str], list[tuple[int, str, Path]]] = {}
+    groups: dict[tuple[Path, str], list[tuple[str, int, Path]]] = {}
     places: list[tuple[Path, str] | Path] = []
     for bag in bags:
-        match = SPLIT_NAME.match(bag.name)
-        if match and is_file(bag):
-            key = (bag.parent, match["prefix"])
+        name = split_name(bag)
+        if name and is_file(bag):
+            key = (bag.parent, name[0])
             if key not in groups:
                 groups[key] = []
                 places.append(key)
-            groups[key].append((int(match["number"]), match["date"] or "", bag))
+            groups[key].append((name[1], name[2], bag))  # in time: by date, then number
         else:
             places.append(bag)
     for place in places:
@@ -93,7 +107,7 @@ def recordings(bags: Sequence[Path]) -> tuple[list[list[Path]], list[str]]:
             continue
         parts = sorted(groups[place])
         current = [parts[0][2]]
-        for (n_before, dated, before), (n, _, bag) in itertools.pairwise(parts):
+        for (dated, n_before, before), (_, n, bag) in itertools.pairwise(parts):
             if n == n_before + 1 and _follows(before, bag):
                 current.append(bag)
                 continue

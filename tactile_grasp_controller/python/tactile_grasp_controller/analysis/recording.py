@@ -40,8 +40,9 @@ STATUS_NAMES = {
 RESULT_WAIT = 2.0  # s after a preemption that its result may still arrive
 TAIL = 1.0  # s of data kept after a result (the figures show the release begin)
 # s: the tactile stamps are used when bag time minus stamp lies within this (transport and
-# acquisition delay); otherwise their clock is not the recorder's, and bag time is used.
-CLOCK_AGREEMENT = (-0.05, 1.0)
+# acquisition delay: the controller's max_sensor_latency is 0.2 s); otherwise their clock is
+# not the recorder's, and bag time is used.
+CLOCK_AGREEMENT = (-0.05, 0.25)
 NEVER_ACTIVE = {5, 8}  # REJECTED, RECALLED: the goal preempted nothing
 
 
@@ -512,10 +513,26 @@ class _Segmenter:
             yield from self._finished(self.waiting.popleft())
 
 
-def goal_times(path: str | Path, topics: TopicNames = DEFAULT_TOPICS) -> list[int]:
-    """Bag times (ns) of every goal: where a long bag can be split into parts."""
+def goal_times(path: str | Path, topics: TopicNames = DEFAULT_TOPICS) -> list[tuple[int, int]]:
+    """(bag time in ns, index among all goals) of every goal that became active: where a long
+    bag can be split into parts (a rejected goal ends no grasp, so no part may begin at it)."""
     names = Names()
-    times = []
-    for batch in column_batches.batches([Path(path)], {}, [topics.goal, topics.command], names):
-        times += [m.t for m in batch.messages]
-    return sorted(times)
+    goals: list[tuple[int, str]] = []
+    never_active: set[str] = set()
+    wanted = [topics.goal, topics.command, topics.result]
+    for batch in column_batches.batches([Path(path)], {}, wanted, names):
+        for m in batch.messages:
+            if m.topic == topics.result:
+                msg = m.decode()
+                if int(msg.status.status) in NEVER_ACTIVE and msg.status.goal_id.id:
+                    never_active.add(str(msg.status.goal_id.id))
+            elif m.topic == topics.goal:
+                goals.append((m.t, str(m.decode().goal_id.id)))
+            else:
+                goals.append((m.t, ""))
+    goals.sort(key=lambda goal: goal[0])
+    return [
+        (t, index)
+        for index, (t, goal_id) in enumerate(goals)
+        if not goal_id or goal_id not in never_active
+    ]

@@ -38,7 +38,14 @@ def write(result, out: Path, traces, settings, key):
         )
         result.figures.append(comparison)
         parts += [f"![comparison]({comparison.relative_to(out)})", ""]
-    without = [m for m in result.metrics if not m.contact]
+    never_active = [m for m in result.metrics if m.status in ("rejected", "recalled")]
+    if never_active:
+        parts += [
+            "Goals that never became active: "
+            + ", ".join(f"{m.bag}#{m.grasp} ({m.status})" for m in never_active),
+            "",
+        ]
+    without = [m for m in result.metrics if not m.contact and m not in never_active]
     if without:
         parts += [
             "Grasps without contact (releases, empty closes): "
@@ -46,7 +53,7 @@ def write(result, out: Path, traces, settings, key):
             "",
         ]
     if result.warnings:
-        parts += ["## Grasps cut short", ""] + [f"- {w}" for w in result.warnings] + [""]
+        parts += ["## Warnings", ""] + [f"- {w}" for w in result.warnings] + [""]
     if result.errors:
         parts += ["## Inputs that could not be analysed", ""] + [f"- {e}" for e in result.errors]
     result.report = out / "analysis.md"
