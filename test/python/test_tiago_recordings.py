@@ -243,13 +243,8 @@ def test_the_comparison_cuts_each_grasp_at_its_end_and_styles_each_group(tmp_pat
 def test_a_split_recording_given_together_is_one_recording(tmp_path, compiled):
     whole = session(tmp_path / "whole.bag")
     # Split at 11.5 s, mid-grasp, as `rosbag record --split` would.
-    full = three_goals()
-    cut = round((tb.EPOCH + 11.5) * 1e9)
-    first, second = tb.Session(), tb.Session()
-    first.records = [r for r in full.records if r[4] < cut]
-    second.records = [r for r in full.records if r[4] >= cut]
-    a = first.save(tmp_path / "rec_2026-12-15-10-00-00_0.bag")
-    b = second.save(tmp_path / "rec_2026-12-15-10-00-00_1.bag")
+    names = ["rec_2026-12-15-10-00-00_0.bag", "rec_2026-12-15-10-00-11_1.bag"]
+    a, b = _split(three_goals(), tmp_path, names, [11.5])
     [joined], _ = inputs.recordings([b, a])
     assert joined == [a, b]
     _, together = measure_all([a, b], compiled)
@@ -379,13 +374,8 @@ def test_a_window_after_contact_keeps_the_grasp_and_its_step(tmp_path):
 
 def test_rosbag_split_parts_with_their_own_dates_are_joined(tmp_path):
     """rosbag record --split stamps each part with the time it was opened."""
-    full = three_goals()
-    cut = round((tb.EPOCH + 11.5) * 1e9)
-    first, second = tb.Session(), tb.Session()
-    first.records = [r for r in full.records if r[4] < cut]
-    second.records = [r for r in full.records if r[4] >= cut]
-    a = first.save(tmp_path / "session_2026-12-15-10-00-00_0.bag")
-    b = second.save(tmp_path / "session_2026-12-15-10-00-11_1.bag")
+    names = ["session_2026-12-15-10-00-00_0.bag", "session_2026-12-15-10-00-11_1.bag"]
+    a, b = _split(three_goals(), tmp_path, names, [11.5])
     runs, warnings = inputs.recordings([a, b])
     assert runs == [[a, b]] and not warnings
     out = tmp_path / "out"
