@@ -449,11 +449,9 @@ class _Segmenter:
                 self.index += 1
             elif m.topic == topics.result:
                 self._result(m)
-            elif (
-                m.topic == topics.object
-                and self.current is not None
-                and m.t <= self.current.collecting_until
-            ):
+            elif m.topic == topics.object and self.current is not None:
+                # The simulation's ground truth (short bags) up to the next goal, as the
+                # report's displacement and held diameter have always been measured.
                 self.current.objects.append((m.t, m.decode()))
             yield from self._resolved(m.t)
         fill_until(np.iinfo(np.int64).max)
