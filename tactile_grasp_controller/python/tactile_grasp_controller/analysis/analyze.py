@@ -210,7 +210,7 @@ def _parts(
     topics: TopicNames,
     workers: int,
     pool=None,
-    settings_compiled: bool | None = None,
+    compiled: bool | None = None,
 ) -> list[Part]:
     """The whole recording, or, for one long bag read without the compiled reader, about two
     parts per worker split at goals (listed in `pool` when given, so that this process never
@@ -219,7 +219,7 @@ def _parts(
         workers < 2
         or len(recording) != 1
         or not _is_long(recording[0])
-        or (settings_compiled is not False and column_batches.compiled_reader_available())
+        or (column_batches.compiled_reader_available() if compiled is None else compiled)
     ):
         return [WHOLE]
     bag = recording[0]
@@ -272,11 +272,7 @@ def analyze(
     compiled = settings.compiled is not False and column_batches.compiled_reader_available()
     parallel = workers > 1 and (len(runs) > 1 or (long and not compiled))
     pool = ProcessPoolExecutor(max_workers=workers) if parallel else None
-    jobs = [
-        (r, part)
-        for r in runs
-        for part in _parts(r, settings.topics, workers, pool, settings.compiled)
-    ]
+    jobs = [(r, part) for r in runs for part in _parts(r, settings.topics, workers, pool, compiled)]
     remaining = {tuple(r): sum(1 for j, _ in jobs if j == r) for r in runs}
     stems = dict(zip(map(tuple, runs), file_stems(runs), strict=True))
 

@@ -49,6 +49,13 @@ VECTOR = {
     "tactile": ("stamp",),
     "grasp_state": ("stamp", "joint_names", "force_closure", "outcome"),
 }
+# The compiled reader's dtypes of the 1-D columns.
+VECTOR_DTYPE = {
+    "stamp": np.int64,
+    "joint_names": np.int32,
+    "force_closure": bool,
+    "outcome": np.uint8,
+}
 BATCH_MESSAGES = 100_000
 
 
@@ -174,9 +181,7 @@ class _Rows:
             "names": np.asarray(self.names, dtype=np.int32),
         }
         for c, v in self.vectors.items():
-            out[c] = np.asarray(v, dtype=np.uint8 if c in ("force_closure", "outcome") else None)
-            if c in ("stamp", "joint_names"):
-                out[c] = out[c].astype(np.int64 if c == "stamp" else np.int32)
+            out[c] = np.asarray(v, dtype=VECTOR_DTYPE[c])
         for c, rows in self.matrices.items():
             width = max((len(r) for r in rows), default=0)
             matrix = np.full((len(rows), width), np.nan)
@@ -185,8 +190,6 @@ class _Rows:
             out[c] = matrix
         if "contact" in out:
             out["contact"] = np.nan_to_num(out["contact"]) > 0.5
-        if "force_closure" in out:
-            out["force_closure"] = out["force_closure"].astype(bool)
         return out
 
 
@@ -256,6 +259,19 @@ def _normal_type(msgtype: str) -> str:
 # ---- rosbags: every machine -------------------------------------------------------------------
 
 
+@contextlib.contextmanager
+def _as_bag(path: Path):
+    """The path under a .bag name (rosbags knows a bag by its suffix; a reindexed recording
+    keeps its .bag.active)."""
+    if path.suffix == ".bag":
+        yield path
+        return
+    with tempfile.TemporaryDirectory() as folder:
+        link = Path(folder) / (path.name + ".bag")
+        link.symlink_to(path.resolve())
+        yield link
+
+
 def _rosbags_batches(
     path: Path,
     topics: dict[str, str],
@@ -302,19 +318,6 @@ def _rosbags_batches(
 
 
 # ---- the compiled reader ----------------------------------------------------------------------
-
-
-@contextlib.contextmanager
-def _as_bag(path: Path):
-    """The path under a .bag name (rosbags knows a bag by its suffix; a reindexed recording
-    keeps its .bag.active)."""
-    if path.suffix == ".bag":
-        yield path
-        return
-    with tempfile.TemporaryDirectory() as folder:
-        link = Path(folder) / (path.name + ".bag")
-        link.symlink_to(path.resolve())
-        yield link
 
 
 def _typestore_for(connections):

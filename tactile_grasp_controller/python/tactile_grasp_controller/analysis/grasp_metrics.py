@@ -157,12 +157,6 @@ def segment_at(segments: list[GoalSegment], t: float | None) -> GoalSegment | No
     return segments[-1] if t >= segments[-1].start else segments[0]
 
 
-def goal_forces(grasp: Grasp, default: float | None) -> np.ndarray | None:
-    """The goal per sensor of the first segment (the goal the grasp was sent with)."""
-    segments = goal_segments(grasp, default)
-    return segments[0].goals if segments else None
-
-
 @dataclass
 class GoalForces:
     """The forces of a grasp up to its end (what follows, the release, must not leak into

@@ -10,6 +10,7 @@ minutes apart stay two recordings.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import re
 from collections.abc import Sequence
@@ -77,13 +78,6 @@ def expand_inputs(paths: Sequence[Path]) -> tuple[list[Path], list[str]]:
     return bags, errors
 
 
-def _follows(before: Path, after: Path) -> bool:
-    first, second = column_batches.time_range(before), column_batches.time_range(after)
-    if first is None or second is None:
-        return False
-    return 0 <= (second[0] - first[1]) * 1e-9 <= MAX_GAP
-
-
 def recordings(bags: Sequence[Path]) -> tuple[list[list[Path]], list[str]]:
     """The bags as recordings, in the order given (a split recording where its first part
     is), and one warning line for each part found missing between two given ones."""
@@ -101,6 +95,13 @@ def recordings(bags: Sequence[Path]) -> tuple[list[list[Path]], list[str]]:
             groups[key].append((name[1], name[2], bag))  # in time: by date, then number
         else:
             places.append(bag)
+    time_range = functools.cache(column_batches.time_range)  # each bag's opened once
+
+    def gap(before: Path, after: Path) -> float | None:
+        """s of bag time from the end of one part to the beginning of the next, if known."""
+        first, second = time_range(before), time_range(after)
+        return None if first is None or second is None else (second[0] - first[1]) * 1e-9
+
     for place in places:
         if isinstance(place, Path):
             out.append([place])
@@ -108,10 +109,11 @@ def recordings(bags: Sequence[Path]) -> tuple[list[list[Path]], list[str]]:
         parts = sorted(groups[place])
         current = [parts[0][2]]
         for (dated, n_before, before), (_, n, bag) in itertools.pairwise(parts):
-            if n == n_before + 1 and _follows(before, bag):
+            between = gap(before, bag)
+            if n == n_before + 1 and between is not None and 0 <= between <= MAX_GAP:
                 current.append(bag)
                 continue
-            if n > n_before + 1 and dated and _follows_loosely(before, bag):
+            if n > n_before + 1 and dated and between is not None and between >= 0:
                 missing = ", ".join(str(k) for k in range(n_before + 1, n))
                 warnings.append(
                     f"{before} and {bag}: part {missing} of the split recording is missing; "
@@ -121,9 +123,3 @@ def recordings(bags: Sequence[Path]) -> tuple[list[list[Path]], list[str]]:
             current = [bag]
         out.append(current)
     return out, warnings
-
-
-def _follows_loosely(before: Path, after: Path) -> bool:
-    """After it in bag time at all (a missing part lies between)."""
-    first, second = column_batches.time_range(before), column_batches.time_range(after)
-    return first is not None and second is not None and second[0] >= first[1]

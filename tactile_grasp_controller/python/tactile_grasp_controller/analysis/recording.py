@@ -279,7 +279,7 @@ class _Builder:
             # The forces at their acquisition stamps, unless those are on another clock than
             # the recording (every other stream is at bag time).
             g.tactile_clock_offset = float(np.median(tactile["t"] - stamps)) * 1e-9
-            if not CLOCK_AGREEMENT[0] <= g.tactile_clock_offset <= CLOCK_AGREEMENT[1]:
+            if g.tactile_at_bag_time:
                 stamps = tactile["t"]
             g.tactile_t = relative(stamps)
             g.tactile = _by_name(tactile, "force", lists, sensors)
